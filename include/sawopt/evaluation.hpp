@@ -1,0 +1,84 @@
+#pragma once
+// Evaluating one posture: the external impulse (paper eq. 12-14, 35), every joint's
+// internal impulse (eq. 19, 29), S and w_ii (eq. 36-38), and the posture's kinematics.
+//
+// Notation (Drake style, README "Notation"): p_WX is point X in the world frame W;
+// C is the contact point, T the tool frame, n the cutting direction (unit, in W).
+// External impulse F_ext_W = -F_imp * n is the impulse the work exerts on the tool.
+// A joint impulse is the impulse the proximal body exerts on the distal body (CONTRACT 1).
+
+#include <Eigen/Core>
+
+#include "sawopt/model.hpp"
+
+namespace sawopt {
+
+enum class EvalStatus {
+  ok,          ///< every measure finite and meaningful
+  not_closed,  ///< closed chain: some arm misses the tool pose by more than kClosureTolerance
+  singular,    ///< loop constraints lost rank, or the effective mass along n is unbounded
+};
+
+const char* to_string(EvalStatus status);
+
+/// Largest closure residual (m, and rad for the tool angle) of a valid closed-chain posture.
+inline constexpr double kClosureTolerance = 1e-6;
+
+/// Everything evaluate() computes. Sized once by the Workspace; valid after evaluate()
+/// until the next call on the same workspace.
+struct Evaluation {
+  EvalStatus status = EvalStatus::ok;
+  double F_imp = 0;           ///< N s, magnitude of the impulse on the work (eq. 12, 35)
+  double effective_mass = 0;  ///< kg, 1 / (n^T A n), chip excluded
+  double w_ii = 0;            ///< sqrt(det(S^T S)), dimensionless (eq. 37)
+  Eigen::Vector2d p_WC{0, 0};         ///< contact point in W (m)
+  double tool_angle = 0;              ///< phi_tool (rad), from arm 0
+  Eigen::Vector2d F_ext_W{0, 0};      ///< impulse on the tool at C, = -F_imp n (N s)
+  Eigen::Matrix2d A_W = Eigen::Matrix2d::Zero();  ///< contact mobility: dv_C = A F (1/kg)
+  Eigen::Matrix<double, Eigen::Dynamic, 2> S;     ///< 2J x 2: joint impulses per unit F_ext
+  Eigen::VectorXd joint_impulses_W;               ///< 2J: S * F_ext_W (N s)
+  Eigen::Matrix2Xd p_W_joints;        ///< 2 x J: each joint's position in W (m)
+  Eigen::Vector2d p_WT{0, 0};         ///< tool frame origin in W (m)
+  double closure_residual = 0;        ///< largest arm-to-tool mismatch (m or rad); 0 for one arm
+};
+
+/// Per-evaluation scratch (STYLE 1): sized once from a model, reused for every evaluation,
+/// one per thread. evaluate() allocates nothing.
+class Workspace {
+ public:
+  explicit Workspace(const Model& model);
+  Evaluation result;
+
+  struct Scratch;  // defined in the implementation
+  ~Workspace();
+  Workspace(Workspace&&) noexcept;
+  Workspace& operator=(Workspace&&) noexcept;
+
+  Scratch& scratch() { return *scratch_; }
+
+ private:
+  Scratch* scratch_;
+};
+
+/// Evaluates posture (q, s) of `model`: q holds all joint angles (arm then joint order,
+/// wrists included, rad), s the blade fraction. Returns workspace.result. Never throws;
+/// a posture that does not close, or a singular one, is reported in result.status, and
+/// then only the kinematic fields are meaningful.
+const Evaluation& evaluate(const Model& model, Workspace& workspace,
+                           const Eigen::Ref<const Eigen::VectorXd>& q, double s);
+
+/// F_imp and w_ii with their gradients with respect to (q, s): d_F and d_w have
+/// num_coordinates() entries, the blade last. Exact (forward-mode automatic
+/// differentiation of the same computation). For a closed chain the functions are those of
+/// evaluate() extended off the closure manifold (tool pose from arm 0); combine with the
+/// closure Jacobian to move along the manifold.
+struct MeasureGradients {
+  EvalStatus status = EvalStatus::ok;
+  double F_imp = 0, w_ii = 0;
+};
+MeasureGradients evaluate_gradients(const Model& model, Workspace& workspace,
+                                    const Eigen::Ref<const Eigen::VectorXd>& q, double s,
+                                    Eigen::Ref<Eigen::VectorXd> d_F_imp,
+                                    Eigen::Ref<Eigen::VectorXd> d_w_ii);
+
+}  // namespace sawopt

@@ -1,0 +1,51 @@
+#pragma once
+// The immutable model (STYLE 1): built once from a validated Problem, shared read-only by
+// every thread. Everything an evaluation needs is precomputed here; per-evaluation scratch
+// lives in a Workspace.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sawopt/problem.hpp"
+
+namespace sawopt {
+
+class Model {
+ public:
+  /// `problem` must come from parse_problem / load_problem (validated).
+  explicit Model(Problem problem);
+
+  const Problem& problem() const { return problem_; }
+
+  int num_arms() const { return static_cast<int>(problem_.arms.size()); }
+  /// All joints of all arms, wrists included (the size of a posture's q).
+  int num_joints() const { return num_joints_; }
+  /// Posture coordinates: the joint angles then the blade fraction s.
+  int num_coordinates() const { return num_joints_ + 1; }
+  /// Index of arm a's first joint in q.
+  int joint_offset(int arm) const { return joint_offset_[arm]; }
+  int num_links(int arm) const { return static_cast<int>(problem_.arms[arm].links.size()); }
+  int max_links() const { return max_links_; }
+  bool closed_chain() const { return num_arms() > 1; }
+
+  /// "arm/joint" for joint i of q, as used in messages and violations.
+  const std::string& joint_label(int i) const { return joint_label_[i]; }
+
+  /// The chip term c of CONTRACT 1 (0 for a rigid object): (n . (z x r))^2 / I_c.
+  double chip_term() const { return chip_term_; }
+  /// (1 + e) * speed, the numerator of paper eq. 12 / 35.
+  double impulse_numerator() const { return impulse_numerator_; }
+
+ private:
+  Problem problem_;
+  int num_joints_ = 0;
+  int max_links_ = 0;
+  std::vector<int> joint_offset_;
+  std::vector<std::string> joint_label_;
+  double chip_term_ = 0;
+  double impulse_numerator_ = 0;
+};
+
+}  // namespace sawopt
