@@ -27,6 +27,9 @@ class Model {
   /// Index of arm a's first joint in q.
   int joint_offset(int arm) const { return joint_offset_[arm]; }
   int num_links(int arm) const { return static_cast<int>(problem_.arms[arm].links.size()); }
+  /// Index of arm a's first link among all links (arm order).
+  int link_offset(int arm) const { return link_offset_[arm]; }
+  int num_links_total() const { return num_links_total_; }
   int max_links() const { return max_links_; }
   bool closed_chain() const { return num_arms() > 1; }
 
@@ -42,7 +45,9 @@ class Model {
   Problem problem_;
   int num_joints_ = 0;
   int max_links_ = 0;
+  int num_links_total_ = 0;
   std::vector<int> joint_offset_;
+  std::vector<int> link_offset_;
   std::vector<std::string> joint_label_;
   double chip_term_ = 0;
   double impulse_numerator_ = 0;
