@@ -1,0 +1,36 @@
+#include "sawopt/geometry.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace sawopt {
+
+ImpulseGeometry impulse_geometry(const Model& model, const Evaluation& ev, int samples) {
+  const int jn = model.num_joints();
+  ImpulseGeometry g;
+  g.dynamic_ellipse.resize(2, samples);
+  g.external.resize(2, samples);
+  g.internal.assign(jn, Eigen::Matrix2Xd(2, samples));
+  const TaskSpec& task = model.problem().task;
+  const double e = task.restitution;
+  for (int k = 0; k < samples; ++k) {
+    const double t = 2 * std::numbers::pi * k / samples;
+    const Eigen::Vector2d u(std::cos(t), std::sin(t));
+    const double uAu = u.dot(ev.A_W * u);
+    g.dynamic_ellipse.col(k) = u / std::sqrt(uAu);
+    double chip = 0;
+    if (task.chip) {
+      const Eigen::Vector2d& r = task.chip->r_W;
+      const double lever = u.y() * r.x() - u.x() * r.y();
+      chip = lever * lever / task.chip->inertia;
+    }
+    const Eigen::Vector2d on_work = (1 + e) / (uAu + chip) * u;
+    g.external.col(k) = on_work;
+    for (int j = 0; j < jn; ++j) {
+      g.internal[j].col(k) = ev.S.middleRows<2>(2 * j) * (-on_work);
+    }
+  }
+  return g;
+}
+
+}  // namespace sawopt
