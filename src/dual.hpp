@@ -3,6 +3,7 @@
 // The evaluation kernel is a template on its scalar; instantiated with double for values
 // and with Dual<K> for exact gradients (chunks of K coordinates per pass).
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -68,6 +69,28 @@ template <int K> Dual<K> cos(const Dual<K>& a) {
   for (int i = 0; i < K; ++i) r.d[i] = s * a.d[i];
   return r;
 }
+
+template <int K> Dual<K> acos(const Dual<K>& a) {
+  Dual<K> r;
+  r.v = std::acos(a.v);
+  const double g = -1.0 / std::sqrt(std::max(1e-300, 1.0 - a.v * a.v));
+  for (int i = 0; i < K; ++i) r.d[i] = g * a.d[i];
+  return r;
+}
+template <int K> Dual<K> atan2(const Dual<K>& y, const Dual<K>& x) {
+  Dual<K> r;
+  r.v = std::atan2(y.v, x.v);
+  const double inv = 1.0 / (x.v * x.v + y.v * y.v);
+  for (int i = 0; i < K; ++i) r.d[i] = (x.v * y.d[i] - y.v * x.d[i]) * inv;
+  return r;
+}
+
+// The double overloads, so that templates in this namespace find both.
+using std::acos;
+using std::atan2;
+using std::cos;
+using std::sin;
+using std::sqrt;
 
 inline double value(double x) { return x; }
 template <int K> double value(const Dual<K>& x) { return x.v; }

@@ -1,0 +1,350 @@
+// The evaluation kernel: one posture in, the external impulse, every joint's internal
+// impulse, S and w_ii out. Templated on its scalar (double for values, Dual<K> for exact
+// gradients) and written with plain loops over workspace arrays, so it allocates nothing.
+//
+// Formulation ("wrist cut"). Every wrist is cut: each arm is an open chain of its links,
+// with coordinates its joint angles except the wrist; the tool is a free body with
+// coordinates (v_Tc, omega) at its centre of mass. The joint-space inertia is then block
+// diagonal (one block M_a per arm, paper eq. 1 per serial chain, and the tool's diagonal
+// M_t), and each wrist is a 2-row loop constraint "arm a's tip velocity = the tool's grasp
+// point velocity", G_a = [J_tip_a, -J_grasp_a]. An impulse F on the tool at C gives
+//   M dx = J_C^T F + G^T lambda,   G dx = 0   (paper eq. 6, 20-24),
+// so with W = G M^-1 G^T and B = J_grasp M_t^-1 J_C^T (2N x 2),
+//   lambda = W^-1 B F                                  (cut-joint impulses, eq. 26)
+//   A = J_C M_t^-1 J_C^T - B^T W^-1 B                  (contact mobility, eq. 8, 11)
+// W = blockdiag(J_tip_a M_a^-1 J_tip_a^T) + J_grasp M_t^-1 J_grasp^T is 2N x 2N, and it
+// is singular exactly when the loop constraints lose rank. lambda_a is the impulse the
+// tool exerts on arm a's last link, so the wrist impulse (last link on tool) is -lambda_a;
+// the impulse at arm joint k follows from Newton's law on links k..n-1 (eq. 17, 27-28):
+//   F_k = sum_{j >= k} m_j dv_Cj - lambda_a.
+// Cutting at the wrists treats all arms alike; that the result does not depend on the cut
+// is checked against other cuts and against maximal coordinates in the tests.
+
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "dual.hpp"
+#include "sawopt/evaluation.hpp"
+
+namespace sawopt::detail {
+
+
+// Chunk width of forward-mode differentiation: the dual arm's 7 coordinates in one pass.
+constexpr int kChunk = 8;
+using Dual8 = Dual<kChunk>;
+
+// The singular tests. Loop constraints: a Cholesky pivot of W below kRankTolerance times
+// its diagonal entry. Effective mass: n^T A n below kMobilityTolerance times the free
+// tool's mobility along n (the mechanism is 1e12 times heavier than the tool alone).
+constexpr double kRankTolerance = 1e-12;
+constexpr double kMobilityTolerance = 1e-12;
+
+template <class T>
+struct V2 {
+  T x{}, y{};
+};
+template <class T> V2<T> operator+(const V2<T>& a, const V2<T>& b) { return {a.x + b.x, a.y + b.y}; }
+template <class T> V2<T> operator-(const V2<T>& a, const V2<T>& b) { return {a.x - b.x, a.y - b.y}; }
+template <class T, class S> V2<T> operator*(const S& k, const V2<T>& a) { return {k * a.x, k * a.y}; }
+template <class T> T dot(const V2<T>& a, const V2<T>& b) { return a.x * b.x + a.y * b.y; }
+// z x r, the velocity of r's tip under a unit rotation rate about its root.
+template <class T> V2<T> perp(const V2<T>& r) { return {-r.y, r.x}; }
+// R(angle) * p for a constant p given the angle's cosine and sine.
+template <class T> V2<T> rotate(const T& c, const T& s, const Eigen::Vector2d& p) {
+  return {c * p.x() - s * p.y(), s * p.x() + c * p.y()};
+}
+
+// In-place Cholesky of the n x n row-major SPD matrix a (lower triangle used and
+// overwritten by L). Returns false if a pivot falls below `tolerance` times its diagonal.
+template <class T>
+bool cholesky(T* a, int n, double tolerance) {
+  for (int j = 0; j < n; ++j) {
+    T d = a[j * n + j];
+    for (int k = 0; k < j; ++k) d -= a[j * n + k] * a[j * n + k];
+    if (!(value(d) > tolerance * std::abs(value(a[j * n + j])))) return false;
+    const T ljj = sqrt(d);
+    a[j * n + j] = ljj;
+    for (int i = j + 1; i < n; ++i) {
+      T v = a[i * n + j];
+      for (int k = 0; k < j; ++k) v -= a[i * n + k] * a[j * n + k];
+      a[i * n + j] = v / ljj;
+    }
+  }
+  return true;
+}
+// Solves L y = b in place for a column b of stride `stride`.
+template <class T>
+void forward_substitute(const T* l, int n, T* b, int stride) {
+  for (int i = 0; i < n; ++i) {
+    T v = b[i * stride];
+    for (int k = 0; k < i; ++k) v -= l[i * n + k] * b[k * stride];
+    b[i * stride] = v / l[i * n + i];
+  }
+}
+// Solves L^T x = b in place.
+template <class T>
+void back_substitute(const T* l, int n, T* b, int stride) {
+  for (int i = n - 1; i >= 0; --i) {
+    T v = b[i * stride];
+    for (int k = i + 1; k < n; ++k) v -= l[k * n + i] * b[k * stride];
+    b[i * stride] = v / l[i * n + i];
+  }
+}
+
+// Everything the kernel writes, for one scalar type, sized once from the model.
+template <class T>
+struct Buffers {
+  std::vector<T> q;             // J, the kernel's input in this scalar
+  std::vector<V2<T>> p_joint;   // J, joint positions in W
+  std::vector<V2<T>> p_com;     // links, centres of mass in W
+  std::vector<T> inertia;       // per arm n*n: M_a, then its Cholesky factor
+  std::vector<T> y;             // links x 2: L_a^-1 J_tip_a^T, then L_a^-T Y Lambda_a
+  std::vector<V2<T>> r_grasp;   // arms: tool grasp point relative to the tool's com
+  std::vector<T> w;             // (2N)^2: W, then its Cholesky factor
+  std::vector<T> lambda;        // 2N x 2: B, then Lambda = W^-1 B
+  std::vector<T> s;             // 2J x 2: S, row-major
+
+  Buffers() = default;
+  explicit Buffers(const Model& m) {
+    const int jn = m.num_joints(), ln = m.num_links_total(), an = m.num_arms();
+    int mats = 0;
+    for (int a = 0; a < an; ++a) mats += m.num_links(a) * m.num_links(a);
+    q.resize(jn);
+    p_joint.resize(jn);
+    p_com.resize(ln);
+    inertia.resize(mats);
+    y.resize(2 * ln);
+    r_grasp.resize(an);
+    w.resize(4 * an * an);
+    lambda.resize(4 * an);
+    s.resize(4 * jn);
+  }
+};
+
+template <class T>
+struct KernelOut {
+  EvalStatus status = EvalStatus::ok;
+  T F_imp{}, w_ii{}, nAn{};
+  T a[4]{};               // A, row-major
+  V2<T> p_WC, p_WT;
+  T phi{};
+  double closure_residual = 0;
+};
+
+inline double wrap_angle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+// Kinematics (CONTRACT 1), then, unless only_kinematics, the impulse model.
+template <class T>
+void run_kernel(const Model& model, Buffers<T>& b, const T& s_blade, bool only_kinematics,
+                KernelOut<T>& out) {
+  const Problem& pb = model.problem();
+  const ToolSpec& tool = pb.tool;
+  const int num_arms = model.num_arms();
+
+  // ---- forward kinematics, arm by arm; the tool pose comes from arm 0 --------------------
+  T c_phi{}, s_phi{};
+  out.closure_residual = 0;
+  for (int a = 0; a < num_arms; ++a) {
+    const ArmSpec& arm = pb.arms[a];
+    const int n = model.num_links(a), jo = model.joint_offset(a), lo = model.link_offset(a);
+    T theta = T(arm.base_angle);
+    V2<T> p{T(arm.p_WB.x()), T(arm.p_WB.y())};
+    for (int k = 0; k < n; ++k) {
+      theta = theta + b.q[jo + k];
+      const T c = cos(theta), s = sin(theta);
+      b.p_joint[jo + k] = p;
+      b.p_com[lo + k] = p + rotate(c, s, arm.links[k].p_LC);
+      const double l = arm.links[k].length;
+      p = p + V2<T>{l * c, l * s};
+    }
+    b.p_joint[jo + n] = p;
+    const T phi_a = theta + b.q[jo + n] - arm.grasp_angle;
+    if (a == 0) {
+      out.phi = phi_a;
+      c_phi = cos(phi_a);
+      s_phi = sin(phi_a);
+      out.p_WT = p - rotate(c_phi, s_phi, arm.p_TG);
+    } else {
+      const V2<T> miss = p - (out.p_WT + rotate(c_phi, s_phi, arm.p_TG));
+      const double dist = std::hypot(value(miss.x), value(miss.y));
+      const double turn = std::abs(wrap_angle(value(phi_a) - value(out.phi)));
+      out.closure_residual = std::max({out.closure_residual, dist, turn});
+    }
+  }
+  const V2<T> p_W_from = out.p_WT + rotate(c_phi, s_phi, tool.blade.p_T_from);
+  const V2<T> p_W_to = out.p_WT + rotate(c_phi, s_phi, tool.blade.p_T_to);
+  out.p_WC = p_W_from + s_blade * (p_W_to - p_W_from);
+  if (only_kinematics) return;
+  if (out.closure_residual > kClosureTolerance) {
+    out.status = EvalStatus::not_closed;
+    return;
+  }
+
+  // ---- the tool as a free body -----------------------------------------------------------
+  const V2<T> p_W_tool_com = out.p_WT + rotate(c_phi, s_phi, tool.p_TC);
+  const double inv_mt = 1.0 / tool.mass, inv_it = 1.0 / tool.inertia;
+  const V2<T> u_c = perp(out.p_WC - p_W_tool_com);  // J_C = [I, u_c]
+  const int dim = 2 * num_arms;
+  T* W = b.w.data();
+  T* Bm = b.lambda.data();  // 2N x 2
+  for (int a = 0; a < num_arms; ++a) {
+    b.r_grasp[a] = out.p_WT + rotate(c_phi, s_phi, pb.arms[a].p_TG) - p_W_tool_com;
+  }
+  for (int a = 0; a < num_arms; ++a) {
+    const V2<T> u_a = perp(b.r_grasp[a]);
+    for (int c = 0; c < num_arms; ++c) {  // J_grasp M_t^-1 J_grasp^T, block (a, c)
+      const V2<T> u_c2 = perp(b.r_grasp[c]);
+      T* blk = W + (2 * a) * dim + 2 * c;
+      blk[0] = inv_mt + inv_it * u_a.x * u_c2.x;
+      blk[1] = inv_it * u_a.x * u_c2.y;
+      blk[dim] = inv_it * u_a.y * u_c2.x;
+      blk[dim + 1] = inv_mt + inv_it * u_a.y * u_c2.y;
+    }
+    T* bb = Bm + 4 * a;  // B = J_grasp M_t^-1 J_C^T, block a
+    bb[0] = inv_mt + inv_it * u_a.x * u_c.x;
+    bb[1] = inv_it * u_a.x * u_c.y;
+    bb[2] = inv_it * u_a.y * u_c.x;
+    bb[3] = inv_mt + inv_it * u_a.y * u_c.y;
+  }
+
+  // ---- each arm: M_a (paper eq. 1), its factor, and its tip mobility J M^-1 J^T ----------
+  int mat = 0;
+  for (int a = 0; a < num_arms; ++a) {
+    const ArmSpec& arm = pb.arms[a];
+    const int n = model.num_links(a), jo = model.joint_offset(a), lo = model.link_offset(a);
+    T* M = b.inertia.data() + mat;
+    mat += n * n;
+    // M_ij = sum_{k >= max(i,j)} m_k (c_k - P_i).(c_k - P_j) + I_k, from suffix sums of
+    // mass, first and second moments (positions relative to the arm's base).
+    const V2<T> origin = b.p_joint[jo];
+    T mass_sfx{}, second_sfx{};
+    V2<T> first_sfx{};
+    for (int j = n - 1; j >= 0; --j) {
+      const LinkSpec& link = arm.links[j];
+      const V2<T> c = b.p_com[lo + j] - origin;
+      mass_sfx = mass_sfx + link.mass;
+      first_sfx = first_sfx + link.mass * c;
+      second_sfx = second_sfx + link.mass * dot(c, c) + link.inertia;
+      const V2<T> pj = b.p_joint[jo + j] - origin;
+      for (int i = 0; i <= j; ++i) {
+        const V2<T> pi = b.p_joint[jo + i] - origin;
+        const T mij = second_sfx - dot(first_sfx, pi + pj) + mass_sfx * dot(pi, pj);
+        M[j * n + i] = mij;
+        M[i * n + j] = mij;
+      }
+    }
+    if (!cholesky(M, n, kRankTolerance)) {
+      out.status = EvalStatus::singular;
+      return;
+    }
+    T* Y = b.y.data() + 2 * lo;  // n x 2, row-major
+    const V2<T> tip = b.p_joint[jo + n];
+    for (int i = 0; i < n; ++i) {
+      const V2<T> col = perp(tip - b.p_joint[jo + i]);
+      Y[2 * i] = col.x;
+      Y[2 * i + 1] = col.y;
+    }
+    forward_substitute(M, n, Y, 2);
+    forward_substitute(M, n, Y + 1, 2);
+    T k00{}, k01{}, k11{};
+    for (int i = 0; i < n; ++i) {
+      k00 = k00 + Y[2 * i] * Y[2 * i];
+      k01 = k01 + Y[2 * i] * Y[2 * i + 1];
+      k11 = k11 + Y[2 * i + 1] * Y[2 * i + 1];
+    }
+    T* blk = W + (2 * a) * dim + 2 * a;
+    blk[0] = blk[0] + k00;
+    blk[1] = blk[1] + k01;
+    blk[dim] = blk[dim] + k01;
+    blk[dim + 1] = blk[dim + 1] + k11;
+  }
+
+  // ---- wrist impulses: Lambda = W^-1 B (eq. 26) ------------------------------------------
+  if (!cholesky(W, dim, kRankTolerance)) {
+    out.status = EvalStatus::singular;
+    return;
+  }
+  // A = J_C M_t^-1 J_C^T - B^T W^-1 B, with B^T W^-1 B = (L^-1 B)^T (L^-1 B).
+  T a00 = inv_mt + inv_it * u_c.x * u_c.x, a01 = inv_it * u_c.x * u_c.y;
+  T a11 = inv_mt + inv_it * u_c.y * u_c.y;
+  forward_substitute(W, dim, Bm, 2);
+  forward_substitute(W, dim, Bm + 1, 2);
+  for (int i = 0; i < dim; ++i) {
+    a00 = a00 - Bm[2 * i] * Bm[2 * i];
+    a01 = a01 - Bm[2 * i] * Bm[2 * i + 1];
+    a11 = a11 - Bm[2 * i + 1] * Bm[2 * i + 1];
+  }
+  back_substitute(W, dim, Bm, 2);
+  back_substitute(W, dim, Bm + 1, 2);
+  const T* Lambda = Bm;
+  out.a[0] = a00;
+  out.a[1] = a01;
+  out.a[2] = a01;
+  out.a[3] = a11;
+
+  // ---- F_imp (eq. 12, 14, 35) --------------------------------------------------------------
+  const Eigen::Vector2d& nv = pb.task.n_W;
+  out.nAn = nv.x() * nv.x() * a00 + 2.0 * nv.x() * nv.y() * a01 + nv.y() * nv.y() * a11;
+  const double free_mobility = inv_mt + inv_it * std::pow(value(u_c.x) * nv.x() + value(u_c.y) * nv.y(), 2);
+  if (!(value(out.nAn) > kMobilityTolerance * free_mobility)) {
+    out.status = EvalStatus::singular;
+    return;
+  }
+  out.F_imp = model.impulse_numerator() / (out.nAn + model.chip_term());
+
+  // ---- S: every joint's impulse per unit external impulse (eq. 19, 27-29) ----------------
+  T* S = b.s.data();
+  T g00{}, g01{}, g11{};  // S^T S
+  auto accumulate = [&](const T* row0, const T* row1) {
+    g00 = g00 + row0[0] * row0[0] + row1[0] * row1[0];
+    g01 = g01 + row0[0] * row0[1] + row1[0] * row1[1];
+    g11 = g11 + row0[1] * row0[1] + row1[1] * row1[1];
+  };
+  mat = 0;
+  for (int a = 0; a < num_arms; ++a) {
+    const ArmSpec& arm = pb.arms[a];
+    const int n = model.num_links(a), jo = model.joint_offset(a), lo = model.link_offset(a);
+    const T* L = b.inertia.data() + mat;
+    mat += n * n;
+    const T* lam = Lambda + 4 * a;  // rows 2a, 2a+1 of Lambda: 2 x 2
+    // dq_a = M_a^-1 J_tip^T lambda_a = L^-T (Y lambda_a), overwriting Y.
+    T* Y = b.y.data() + 2 * lo;
+    for (int i = 0; i < n; ++i) {
+      const T y0 = Y[2 * i], y1 = Y[2 * i + 1];
+      Y[2 * i] = y0 * lam[0] + y1 * lam[2];
+      Y[2 * i + 1] = y0 * lam[1] + y1 * lam[3];
+    }
+    back_substitute(L, n, Y, 2);
+    back_substitute(L, n, Y + 1, 2);
+    const T* dq = Y;
+    // Wrist: the last link pushes the tool with -lambda_a.
+    T f0x = -lam[0], f0y = -lam[2];  // column 0 (unit F along x): x and y components
+    T f1x = -lam[1], f1y = -lam[3];  // column 1 (unit F along y)
+    T* wrist = S + 4 * (jo + n);
+    wrist[0] = f0x; wrist[1] = f1x; wrist[2] = f0y; wrist[3] = f1y;
+    accumulate(wrist, wrist + 2);
+    // Backwards: F_k = F_{k+1} + m_k dv_Ck, dv_Ck = sum_{i <= k} dq_i z x (c_k - P_i).
+    for (int k = n - 1; k >= 0; --k) {
+      V2<T> dv0{}, dv1{};
+      for (int i = 0; i <= k; ++i) {
+        const V2<T> u = perp(b.p_com[lo + k] - b.p_joint[jo + i]);
+        dv0 = dv0 + dq[2 * i] * u;
+        dv1 = dv1 + dq[2 * i + 1] * u;
+      }
+      const double m = arm.links[k].mass;
+      f0x = f0x + m * dv0.x; f0y = f0y + m * dv0.y;
+      f1x = f1x + m * dv1.x; f1y = f1y + m * dv1.y;
+      T* row = S + 4 * (jo + k);
+      row[0] = f0x; row[1] = f1x; row[2] = f0y; row[3] = f1y;
+      accumulate(row, row + 2);
+    }
+  }
+  // w_ii = sqrt(det(S^T S)) (eq. 37); the determinant of a Gram matrix is >= 0.
+  const T det = g00 * g11 - g01 * g01;
+  out.w_ii = value(det) > 0 ? sqrt(det) : T(0.0);
+}
+
+}  // namespace sawopt::detail
