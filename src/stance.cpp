@@ -1,0 +1,285 @@
+// Stance coordinates -> posture (inverse kinematics) -> the kernel, in one templated pass,
+// so that forward-mode differentiation gives exact gradients with respect to the stance.
+
+#include "sawopt/stance.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "kernel.hpp"
+#include "sawopt/error.hpp"
+
+namespace sawopt {
+
+using detail::Buffers;
+using detail::Dual8;
+using detail::KernelOut;
+using detail::kChunk;
+using detail::run_kernel;
+using detail::value;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// The representative of `angle` + 2 pi k nearest the middle of `range` (k from the value
+// only, so derivatives pass through unchanged).
+template <class T>
+T nearest_to_range(const T& angle, const Interval& range) {
+  const double mid = 0.5 * (range.lo + range.hi);
+  const double k = std::round((mid - value(angle)) / (2 * kPi));
+  return angle + 2 * kPi * k;
+}
+
+// Fills q (all joints), s and g from stance x. `fixed` is the held contact point or null.
+template <class T>
+void stance_to_posture(const StanceSpace& space, const T* x, const Eigen::Vector2d* fixed,
+                       unsigned branch, T* q, T& s, T* g) {
+  const Model& model = space.model();
+  const Problem& pb = model.problem();
+  const int shift = fixed ? 2 : 0;  // fixed layout drops p_WC
+  T px, py;
+  if (fixed) {
+    px = T(fixed->x());
+    py = T(fixed->y());
+  } else {
+    px = x[0];
+    py = x[1];
+  }
+  const T phi = x[2 - shift];
+  s = x[3 - shift];
+  const T c_phi = cos(phi), s_phi = sin(phi);
+  const Eigen::Vector2d& from = pb.tool.blade.p_T_from;
+  const Eigen::Vector2d d_blade = pb.tool.blade.p_T_to - from;
+  const T bx = from.x() + s * d_blade.x(), by = from.y() + s * d_blade.y();
+  // Tool origin: p_WT = p_WC - R(phi) b_T.
+  const T tx = px - (c_phi * bx - s_phi * by), ty = py - (s_phi * bx + c_phi * by);
+
+  for (int a = 0; a < model.num_arms(); ++a) {
+    const ArmSpec& arm = pb.arms[a];
+    const int n = model.num_links(a), jo = model.joint_offset(a);
+    const T* r = x + space.redundant_offset(a) - shift;
+    T theta = T(arm.base_angle);
+    T rx = T(arm.p_WB.x()), ry = T(arm.p_WB.y());
+    for (int k = 0; k < n - 2; ++k) {
+      q[jo + k] = r[k];
+      theta = theta + r[k];
+      rx = rx + arm.links[k].length * cos(theta);
+      ry = ry + arm.links[k].length * sin(theta);
+    }
+    // The grasp point the wrist must reach, and the 2-link problem from (rx, ry).
+    const T wx = tx + c_phi * arm.p_TG.x() - s_phi * arm.p_TG.y();
+    const T wy = ty + s_phi * arm.p_TG.x() + c_phi * arm.p_TG.y();
+    const T dx = wx - rx, dy = wy - ry;
+    const double l1 = arm.links[n - 2].length, l2 = arm.links[n - 1].length;
+    const T cos_e = (dx * dx + dy * dy - (l1 * l1 + l2 * l2)) / (2 * l1 * l2);
+    T* ga = g + kConstraintsPerArm * a;
+    ga[0] = cos_e - (1 - kReachMargin);
+    ga[1] = -(1 - kReachMargin) - cos_e;
+    T ce = cos_e;
+    if (value(ce) > 1 - kReachMargin) ce = T(1 - kReachMargin);
+    if (value(ce) < -1 + kReachMargin) ce = T(-1 + kReachMargin);
+    const double sigma = (branch >> a) & 1u ? -1.0 : 1.0;
+    const T q_e = sigma * acos(ce);
+    const T alpha = atan2(dy, dx) - atan2(l2 * sin(q_e), l1 + l2 * cos(q_e));
+    const auto& lim = arm.joints;
+    const T q_b = nearest_to_range(alpha - theta, lim[n - 2].limits);
+    const T q_l = nearest_to_range(q_e, lim[n - 1].limits);
+    const T q_w = nearest_to_range(phi + arm.grasp_angle - (alpha + q_e), lim[n].limits);
+    q[jo + n - 2] = q_b;
+    q[jo + n - 1] = q_l;
+    q[jo + n] = q_w;
+    const T* dep[3] = {&q_b, &q_l, &q_w};
+    for (int i = 0; i < 3; ++i) {
+      const Interval& li = lim[n - 2 + i].limits;
+      ga[2 + 2 * i] = li.lo - *dep[i];
+      ga[3 + 2 * i] = *dep[i] - li.hi;
+    }
+  }
+}
+
+}  // namespace
+
+// ---- StanceSpace -------------------------------------------------------------------------
+
+bool StanceSpace::supports(const Model& model, std::string* why) {
+  for (int a = 0; a < model.num_arms(); ++a) {
+    if (model.num_links(a) < 2) {
+      if (why) *why = "arm \"" + model.problem().arms[a].name + "\" has one link";
+      return false;
+    }
+  }
+  return true;
+}
+
+StanceSpace::StanceSpace(const Model& model) : model_(&model) {
+  const Problem& pb = model.problem();
+  for (int a = 0; a < model.num_arms(); ++a) {
+    if (model.num_links(a) < 2) {
+      throw InputError(pb.source, "/arms/" + std::to_string(a) + "/links",
+                       "the optimizer needs at least 2 links per arm (evaluate handles 1); "
+                       "arm \"" + pb.arms[a].name + "\" has 1");
+    }
+  }
+  const int na = model.num_arms();
+  int offset = 4;
+  for (int a = 0; a < na; ++a) {
+    redundant_offset_.push_back(offset);
+    offset += model.num_links(a) - 2;
+  }
+  num_redundant_ = offset - 4;
+  lower_.resize(offset);
+  upper_.resize(offset);
+
+  // The contact point: the workspace, cut to the box every arm can reach.
+  Eigen::Vector2d reach_lo(-1e300, -1e300), reach_hi(1e300, 1e300);
+  for (const ArmSpec& arm : pb.arms) {
+    double radius = 0;
+    for (const LinkSpec& l : arm.links) radius += l.length;
+    radius += std::max((pb.tool.blade.p_T_from - arm.p_TG).norm(),
+                       (pb.tool.blade.p_T_to - arm.p_TG).norm());
+    reach_lo = reach_lo.cwiseMax((arm.p_WB.array() - radius).matrix());
+    reach_hi = reach_hi.cwiseMin((arm.p_WB.array() + radius).matrix());
+  }
+  const WorkspaceBox& box = pb.task.workspace;
+  const Interval ax[2] = {box.x, box.y};
+  for (int i = 0; i < 2; ++i) {
+    double lo = std::max(ax[i].lo, reach_lo[i]), hi = std::min(ax[i].hi, reach_hi[i]);
+    if (lo > hi) {  // nothing reachable: keep the workspace so that infeasibility shows
+      lo = std::isfinite(ax[i].lo) ? ax[i].lo : reach_lo[i];
+      hi = std::isfinite(ax[i].hi) ? ax[i].hi : std::max(lo, reach_hi[i]);
+    }
+    lower_[i] = lo;
+    upper_[i] = hi;
+  }
+  const Interval& ta = pb.task.tool_angle;
+  if (ta.bounded()) {
+    lower_[2] = ta.lo;
+    upper_[2] = std::min(ta.hi, ta.lo + 2 * kPi);
+  } else if (std::isfinite(ta.lo)) {
+    lower_[2] = ta.lo;
+    upper_[2] = ta.lo + 2 * kPi;
+  } else if (std::isfinite(ta.hi)) {
+    lower_[2] = ta.hi - 2 * kPi;
+    upper_[2] = ta.hi;
+  } else {
+    lower_[2] = -kPi;
+    upper_[2] = kPi;
+  }
+  lower_[3] = 0;
+  upper_[3] = 1;
+  for (int a = 0; a < na; ++a) {
+    for (int k = 0; k < model.num_links(a) - 2; ++k) {
+      const Interval& li = pb.arms[a].joints[k].limits;
+      const double mid = 0.5 * (li.lo + li.hi);
+      lower_[redundant_offset_[a] + k] = std::max(li.lo, mid - kPi);
+      upper_[redundant_offset_[a] + k] = std::min(li.hi, mid + kPi);
+    }
+  }
+}
+
+std::string StanceSpace::constraint_name(int i) const {
+  const int a = i / kConstraintsPerArm, k = i % kConstraintsPerArm;
+  const ArmSpec& arm = model_->problem().arms[a];
+  const int n = static_cast<int>(arm.links.size());
+  if (k < 2) return arm.name + ": reach of its last two links";
+  return arm.name + "/" + arm.joints[n - 2 + (k - 2) / 2].name + ": limits";
+}
+
+std::string StanceSpace::coordinate_name(int i) const {
+  static const char* kFirst[] = {"contact x", "contact y", "tool angle", "blade"};
+  if (i < 4) return kFirst[i];
+  for (int a = model_->num_arms() - 1; a >= 0; --a) {
+    if (i >= redundant_offset_[a]) {
+      const ArmSpec& arm = model_->problem().arms[a];
+      return arm.name + "/" + arm.joints[i - redundant_offset_[a]].name;
+    }
+  }
+  return "?";
+}
+
+// ---- StanceEvaluator ---------------------------------------------------------------------
+
+struct StanceEvaluator::Impl {
+  Buffers<double> real;
+  Buffers<Dual8> dual;
+  KernelOut<double> out_real;
+  KernelOut<Dual8> out_dual;
+  std::vector<double> x, g;
+  std::vector<Dual8> x_dual, g_dual;
+  Impl(const Model& m, int dim, int ng)
+      : real(m), dual(m), x(dim), g(ng), x_dual(dim), g_dual(ng) {}
+};
+
+StanceEvaluator::StanceEvaluator(const StanceSpace& space, std::optional<Eigen::Vector2d> fixed)
+    : space_(&space), fixed_contact_(fixed) {
+  const int dim = dimension(), ng = space.num_constraints();
+  impl_ = std::make_unique<Impl>(space.model(), dim, ng);
+  value_.g.setZero(ng);
+  value_.d_F_imp.setZero(dim);
+  value_.d_w_ii.setZero(dim);
+  value_.d_g.setZero(ng, dim);
+}
+StanceEvaluator::~StanceEvaluator() = default;
+StanceEvaluator::StanceEvaluator(StanceEvaluator&&) noexcept = default;
+
+void StanceEvaluator::bounds(double* lower, double* upper) const {
+  const int shift = fixed_contact_ ? 2 : 0;
+  for (int i = 0; i < dimension(); ++i) {
+    lower[i] = space_->lower()[i + shift];
+    upper[i] = space_->upper()[i + shift];
+  }
+}
+
+void StanceEvaluator::posture(const double* x, unsigned branch, Eigen::VectorXd& q, double& s) {
+  Impl& im = *impl_;
+  const Eigen::Vector2d* fixed = fixed_contact_ ? &*fixed_contact_ : nullptr;
+  q.resize(space_->model().num_joints());
+  stance_to_posture(*space_, x, fixed, branch, im.real.q.data(), s, im.g.data());
+  for (int i = 0; i < q.size(); ++i) q[i] = im.real.q[i];
+}
+
+const StanceValue& StanceEvaluator::evaluate(const double* x, unsigned branch, bool gradients) {
+  Impl& im = *impl_;
+  const Model& model = space_->model();
+  const Eigen::Vector2d* fixed = fixed_contact_ ? &*fixed_contact_ : nullptr;
+  const int dim = dimension(), ng = space_->num_constraints();
+  StanceValue& v = value_;
+  if (!gradients) {
+    double s = 0;
+    stance_to_posture(*space_, x, fixed, branch, im.real.q.data(), s, im.g.data());
+    im.out_real = KernelOut<double>{};
+    run_kernel(model, im.real, s, false, im.out_real);
+    v.status = im.out_real.status;
+    v.F_imp = v.status == EvalStatus::ok ? im.out_real.F_imp : 0.0;
+    v.w_ii = v.status == EvalStatus::ok ? im.out_real.w_ii : 0.0;
+    for (int i = 0; i < ng; ++i) v.g[i] = im.g[i];
+    return v;
+  }
+  for (int first = 0; first < dim; first += kChunk) {
+    for (int i = 0; i < dim; ++i) {
+      im.x_dual[i] = Dual8(x[i]);
+      if (i >= first && i < first + kChunk) im.x_dual[i].d[i - first] = 1.0;
+    }
+    Dual8 s;
+    stance_to_posture(*space_, im.x_dual.data(), fixed, branch, im.dual.q.data(), s,
+                      im.g_dual.data());
+    im.out_dual = KernelOut<Dual8>{};
+    run_kernel(model, im.dual, s, false, im.out_dual);
+    const KernelOut<Dual8>& o = im.out_dual;
+    v.status = o.status;
+    const bool ok = o.status == EvalStatus::ok;
+    v.F_imp = ok ? o.F_imp.v : 0.0;
+    v.w_ii = ok ? o.w_ii.v : 0.0;
+    const int last = std::min(dim, first + kChunk);
+    for (int j = first; j < last; ++j) {
+      v.d_F_imp[j] = ok ? o.F_imp.d[j - first] : 0.0;
+      v.d_w_ii[j] = ok ? o.w_ii.d[j - first] : 0.0;
+      for (int i = 0; i < ng; ++i) v.d_g(i, j) = im.g_dual[i].d[j - first];
+    }
+    for (int i = 0; i < ng; ++i) v.g[i] = im.g_dual[i].v;
+  }
+  return v;
+}
+
+}  // namespace sawopt
