@@ -15,7 +15,16 @@ option(SAWOPT_SANITIZE "Build with the given sanitizers, e.g. address,undefined 
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
-find_package(NLopt REQUIRED)
+# Debian ships two NLoptConfig.cmake: cmake/nlopt (C only, no AGS/StoGO) and
+# cmake/nlopt_cxx (the full library with its C++ parts). Take the second.
+if(NOT NLopt_DIR)
+  find_path(SAWOPT_NLOPT_CXX_DIR NLoptConfig.cmake
+            PATH_SUFFIXES lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx lib/cmake/nlopt_cxx)
+  if(SAWOPT_NLOPT_CXX_DIR)
+    set(NLopt_DIR ${SAWOPT_NLOPT_CXX_DIR})
+  endif()
+endif()
+find_package(NLopt REQUIRED CONFIG)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
@@ -46,6 +55,7 @@ add_executable(sawopt_cli ${SAWOPT_CLI_SOURCES})
 set_target_properties(sawopt_cli PROPERTIES OUTPUT_NAME sawopt)
 target_link_libraries(sawopt_cli PRIVATE sawopt CLI11::CLI11)
 target_compile_options(sawopt_cli PRIVATE -Wall -Wextra)
+target_compile_definitions(sawopt_cli PRIVATE SAWOPT_VERSION="${PROJECT_VERSION}")
 
 # ---- tests and benchmarks -------------------------------------------------------------
 if(SAWOPT_BUILD_TESTS)
