@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -56,6 +57,9 @@ struct GlobalOptions {
   StopCondition stop;
   /// Optional start point (used by algorithms that take one; DIRECT ignores it).
   std::vector<double> x0;
+  /// Seed of NLopt's random numbers, for the stochastic algorithms (ISRES, CRS, ...);
+  /// the same seed gives the same run. DIRECT is deterministic and ignores it.
+  std::uint64_t seed = 0;
 };
 
 /// Runs NLopt's global algorithm on `problem`. Rethrows an exception from evaluate().
