@@ -48,9 +48,10 @@ std::string pointer_token(const std::string& key) {
 
 void require_finite_at(const json& v, std::string& pointer) {
   if (v.is_number_float()) {
-    if (!std::isfinite(v.get<double>())) {
+    if (const double x = v.get<double>(); !std::isfinite(x)) {
       throw std::logic_error("non-finite number in output at " +
-                             (pointer.empty() ? std::string("/") : pointer) + ": " + v.dump());
+                             (pointer.empty() ? std::string("/") : pointer) + ": " +
+                             (std::isnan(x) ? "NaN" : x > 0 ? "inf" : "-inf"));
     }
   } else if (v.is_array()) {
     for (std::size_t i = 0; i < v.size(); ++i) {

@@ -1,0 +1,584 @@
+// The `sawopt` executable as a tested artifact (STYLE 10): exit codes and messages word for
+// word, every bundled problem, the shared reference cases through the loaders and the
+// command, and output files that are complete or absent. The binary is SAWOPT_CLI; it runs
+// through std::system with stdout and stderr captured in files.
+
+#include <doctest/doctest.h>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sawopt/evaluation.hpp"
+#include "sawopt/feasibility.hpp"
+#include "sawopt/model.hpp"
+#include "sawopt/posture.hpp"
+#include "sawopt/problem_io.hpp"
+#include "sawopt/report.hpp"
+
+#ifndef SAWOPT_SOURCE_DIR
+#define SAWOPT_SOURCE_DIR "."
+#endif
+#ifndef SAWOPT_CLI
+#define SAWOPT_CLI "sawopt"
+#endif
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const fs::path kSource = SAWOPT_SOURCE_DIR;
+const std::string kUsageHint = "Run with --help for more information.\n";
+
+// A fresh directory per call, under the system's temporary directory, removed at exit.
+fs::path temp_dir() {
+  static std::atomic<int> counter{0};
+  static const fs::path root = [] {
+    fs::path r = fs::temp_directory_path() / ("sawopt-test-cli-" + std::to_string(::getpid()));
+    fs::remove_all(r);
+    fs::create_directories(r);
+    return r;
+  }();
+  static const struct Cleanup {
+    ~Cleanup() {
+      std::error_code ec;
+      fs::permissions(root, fs::perms::owner_all, fs::perm_options::add, ec);
+      for (auto& e : fs::recursive_directory_iterator(root, ec)) {
+        fs::permissions(e.path(), fs::perms::owner_all, fs::perm_options::add, ec);
+      }
+      fs::remove_all(root, ec);
+    }
+  } cleanup;
+  (void)cleanup;
+  fs::path d = root / std::to_string(counter++);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_text(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+  REQUIRE(out.good());
+}
+
+json read_json(const fs::path& p) { return json::parse(read_text(p)); }
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (const char c : s) {
+    if (c == '\'') out += "'\\''";
+    else out += c;
+  }
+  return out + "'";
+}
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+// Runs sawopt with `args` in `cwd` (the source directory by default), after `prefix` (a
+// command that runs it, e.g. as another user).
+Run run(const std::vector<std::string>& args, const fs::path& cwd = kSource,
+        const std::string& prefix = "") {
+  const fs::path dir = temp_dir();
+  std::string cmd = "cd " + shell_quote(cwd.string()) + " && " + prefix + shell_quote(SAWOPT_CLI);
+  for (const auto& a : args) cmd += " " + shell_quote(a);
+  cmd += " >" + shell_quote((dir / "stdout").string()) + " 2>" +
+         shell_quote((dir / "stderr").string()) + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  Run r;
+  REQUIRE(status != -1);
+  REQUIRE(WIFEXITED(status));  // a signal (a crash) is never acceptable
+  r.code = WEXITSTATUS(status);
+  r.out = read_text(dir / "stdout");
+  r.err = read_text(dir / "stderr");
+  return r;
+}
+
+std::set<std::string> listing(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  return names;
+}
+
+// Every number in `doc` is finite and nothing is null (nlohmann writes NaN as null).
+void check_all_finite(const json& doc, const std::string& where = "") {
+  if (doc.is_null()) {
+    FAIL_CHECK("null at " << where);
+  } else if (doc.is_number_float()) {
+    CHECK_MESSAGE(std::isfinite(doc.get<double>()), "at " << where);
+  } else if (doc.is_array()) {
+    for (std::size_t i = 0; i < doc.size(); ++i) check_all_finite(doc[i], where + "/" + std::to_string(i));
+  } else if (doc.is_object()) {
+    for (auto it = doc.begin(); it != doc.end(); ++it) check_all_finite(it.value(), where + "/" + it.key());
+  }
+}
+
+bool near(double a, double b, double rel = 1e-9, double scale = 0) {
+  const double s = std::max({std::abs(a), std::abs(b), scale});
+  return std::abs(a - b) <= rel * s;
+}
+
+// The bundled problems with their postures; empty when problems/ is not there yet.
+struct Bundled {
+  fs::path problem, posture;  // relative to the source directory
+};
+std::vector<Bundled> bundled_problems() {
+  std::vector<Bundled> out;
+  const fs::path dir = kSource / "problems";
+  if (!fs::is_directory(dir)) return out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.is_regular_file() && e.path().extension() == ".json") {
+      const fs::path name = e.path().filename();
+      out.push_back({fs::path("problems") / name, fs::path("problems") / "postures" / name});
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const Bundled& a, const Bundled& b) { return a.problem < b.problem; });
+  return out;
+}
+
+const fs::path kDualProblem = "problems/paper-dual-arm.json";
+const fs::path kDualPosture = "problems/postures/paper-dual-arm.json";
+
+bool have_dual() { return fs::exists(kSource / kDualProblem) && fs::exists(kSource / kDualPosture); }
+
+// A dual-arm problem and a posture of it, in memory: the bundled one, or else the dual-arm
+// case of the shared reference cases.
+std::pair<json, json> dual_arm_case() {
+  if (have_dual()) return {read_json(kSource / kDualProblem), read_json(kSource / kDualPosture)};
+  const json cases = read_json(kSource / "tests/data/reference-cases.json").at("cases");
+  for (const json& c : cases) {
+    if (c.at("problem").at("arms").size() == 2) return {c.at("problem"), c.at("posture")};
+  }
+  FAIL("no dual-arm reference case");
+  return {};
+}
+
+// Writes the dual-arm problem and its posture (optionally edited) into a fresh directory.
+struct Files {
+  fs::path dir, problem, posture;
+};
+Files write_dual(const json& problem, const json& posture) {
+  Files f;
+  f.dir = temp_dir();
+  f.problem = f.dir / "problem.json";
+  f.posture = f.dir / "posture.json";
+  write_text(f.problem, problem.dump(1));
+  write_text(f.posture, posture.dump(1));
+  return f;
+}
+
+// Checks an `evaluate` document field by field against the library run in-process.
+void check_against_library(const json& doc, const fs::path& problem_file, const fs::path& posture_file) {
+  const sawopt::Problem problem = sawopt::load_problem(problem_file);
+  const sawopt::Posture posture = sawopt::load_posture(posture_file, problem);
+  const sawopt::Model model(problem);
+  sawopt::Workspace ws(model);
+  const sawopt::Evaluation& ev = sawopt::evaluate(model, ws, posture.q, posture.blade);
+  REQUIRE(ev.status == sawopt::EvalStatus::ok);
+
+  CHECK(doc.at("format") == "sawopt.evaluation");
+  CHECK(doc.at("version") == 1);
+  CHECK(doc.at("problem") == problem.name);
+  // Doubles round-trip through the text, so the numbers are the same, not merely close.
+  CHECK(doc.at("F_imp").get<double>() == ev.F_imp);
+  CHECK(doc.at("w_ii").get<double>() == ev.w_ii);
+  CHECK(doc.at("effective_mass").get<double>() == ev.effective_mass);
+  CHECK(doc.at("tool_angle").get<double>() == ev.tool_angle);
+  CHECK(doc.at("closure_residual").get<double>() == ev.closure_residual);
+  CHECK(doc.at("contact_point") == json::array({ev.p_WC.x(), ev.p_WC.y()}));
+  CHECK(doc.at("external_impulse") == json::array({ev.F_ext_W.x(), ev.F_ext_W.y()}));
+
+  const json& joints = doc.at("joint_impulses");
+  REQUIRE(joints.size() == static_cast<std::size_t>(model.num_joints()));
+  std::size_t i = 0;
+  for (const sawopt::ArmSpec& arm : problem.arms) {
+    for (const sawopt::JointSpec& joint : arm.joints) {
+      const json& j = joints[i];
+      const Eigen::Vector2d impulse = ev.joint_impulses_W.segment<2>(2 * i);
+      CHECK(j.at("arm") == arm.name);
+      CHECK(j.at("joint") == joint.name);
+      CHECK(j.at("angle").get<double>() == posture.q[i]);
+      CHECK(j.at("impulse") == json::array({impulse.x(), impulse.y()}));
+      CHECK(j.at("magnitude").get<double>() == impulse.norm());
+      ++i;
+    }
+  }
+  const std::vector<std::string> broken = sawopt::violations(model, ev, posture.q);
+  CHECK(doc.at("violations") == json(broken));
+  CHECK(doc.at("feasible") == broken.empty());
+
+  // The posture object goes straight back into the loader and gives the same posture.
+  const sawopt::Posture again = sawopt::parse_posture(doc.at("posture"), problem, "<output>");
+  CHECK(again.q == posture.q);
+  CHECK(again.blade == posture.blade);
+  check_all_finite(doc);
+}
+
+}  // namespace
+
+// ---- usage ------------------------------------------------------------------------------
+
+TEST_CASE("cli: no arguments is a usage error") {
+  const Run r = run({});
+  CHECK(r.code == 2);
+  CHECK(r.out == "");
+  CHECK(r.err == "A subcommand is required\n" + kUsageHint);
+}
+
+TEST_CASE("cli: unknown options and subcommands are usage errors") {
+  Run r = run({"--bogus"});
+  CHECK(r.code == 2);
+  CHECK(r.err == "The following argument was not expected: --bogus\n" + kUsageHint);
+
+  r = run({"frobnicate"});
+  CHECK(r.code == 2);
+  CHECK(r.err == "The following argument was not expected: frobnicate\n" + kUsageHint);
+
+  const Files f = write_dual(dual_arm_case().first, dual_arm_case().second);
+  r = run({"evaluate", f.problem.string(), "--posture", f.posture.string(), "--bogus"});
+  CHECK(r.code == 2);
+  CHECK(r.out == "");
+  CHECK(r.err == "The following argument was not expected: --bogus\n" + kUsageHint);
+
+  r = run({"evaluate", f.problem.string()});
+  CHECK(r.code == 2);
+  CHECK(r.err == "--posture is required\n" + kUsageHint);
+
+  r = run({"evaluate", f.problem.string(), "--posture", f.posture.string(), "--geometry", "2"});
+  CHECK(r.code == 2);
+  CHECK(r.err == "--geometry: Value 2 not in range 3 to 100000\n" + kUsageHint);
+}
+
+TEST_CASE("cli: --help and --version") {
+  Run r = run({"--version"});
+  CHECK(r.code == 0);
+  CHECK(r.out.rfind("sawopt ", 0) == 0);
+  CHECK(r.err == "");
+
+  r = run({"--help"});
+  CHECK(r.code == 0);
+  CHECK(r.out.find("evaluate") != std::string::npos);
+  CHECK(r.out.find("validate") != std::string::npos);
+
+  r = run({"evaluate", "--help"});
+  CHECK(r.code == 0);
+  CHECK(r.out.find("--posture POSTURE") != std::string::npos);
+  CHECK(r.out.find("-o,--output OUT") != std::string::npos);
+}
+
+// ---- bad input: exit 2, one line per problem, naming the file and the JSON path -----------
+
+TEST_CASE("cli: missing files") {
+  const fs::path dir = temp_dir();
+  const std::string missing = (dir / "missing.json").string();
+  Run r = run({"validate", missing});
+  CHECK(r.code == 2);
+  CHECK(r.out == "");
+  CHECK(r.err == missing + ": cannot open: No such file or directory\n");
+
+  r = run({"evaluate", missing, "--posture", missing});
+  CHECK(r.code == 2);
+  CHECK(r.err == missing + ": cannot open: No such file or directory\n");
+
+  const Files f = write_dual(dual_arm_case().first, dual_arm_case().second);
+  r = run({"evaluate", f.problem.string(), "--posture", missing});
+  CHECK(r.code == 2);
+  CHECK(r.out == "");
+  CHECK(r.err == missing + ": cannot open: No such file or directory\n");
+}
+
+TEST_CASE("cli: a bad problem is refused with every problem named") {
+  auto [problem, posture] = dual_arm_case();
+  problem["arms"][0]["links"][1]["mass"] = -1;
+  const Files one = write_dual(problem, posture);
+  const std::string p = one.problem.string();
+
+  Run r = run({"validate", p});
+  CHECK(r.code == 2);
+  CHECK(r.out == "");
+  CHECK(r.err == p + ": /arms/0/links/1/mass: must be > 0, got -1\n");
+
+  r = run({"evaluate", p, "--posture", one.posture.string()});
+  CHECK(r.code == 2);
+  CHECK(r.out == "");
+  CHECK(r.err == p + ": /arms/0/links/1/mass: must be > 0, got -1\n");
+
+  // validate reports all of them, in document order, one line each.
+  problem["arms"][1]["links"][0]["length"] = 0;
+  const Files two = write_dual(problem, posture);
+  r = run({"validate", two.problem.string()});
+  CHECK(r.code == 2);
+  CHECK(r.err == two.problem.string() + ": /arms/0/links/1/mass: must be > 0, got -1\n" +
+                     two.problem.string() + ": /arms/1/links/0/length: must be > 0, got 0\n");
+}
+
+TEST_CASE("cli: validate accepts a good problem and says what it holds") {
+  const auto [problem, posture] = dual_arm_case();
+  const Files f = write_dual(problem, posture);
+  const Run r = run({"validate", "problem.json"}, f.dir);
+  CHECK(r.code == 0);
+  CHECK(r.err == "");
+  std::size_t joints = 0;
+  for (const json& arm : problem.at("arms")) joints += arm.at("joints").size();
+  CHECK(r.out == "problem.json: valid (2 arms, " + std::to_string(joints) + " joints)\n");
+
+  json single = problem;
+  single["arms"].erase(1);
+  write_text(f.dir / "single.json", single.dump());
+  const Run s = run({"validate", "single.json"}, f.dir);
+  CHECK(s.code == 0);
+  CHECK(s.out == "single.json: valid (1 arm, " +
+                     std::to_string(single["arms"][0]["joints"].size()) + " joints)\n");
+}
+
+TEST_CASE("cli: a posture with the wrong number of angles") {
+  auto [problem, posture] = dual_arm_case();
+  const std::string arm = problem["arms"][1]["name"];
+  const std::size_t n = posture["joints"][arm].size();
+  posture["joints"][arm].erase(n - 1);
+  const Files f = write_dual(problem, posture);
+  const Run r = run({"evaluate", f.problem.string(), "--posture", f.posture.string()});
+  CHECK(r.code == 2);
+  CHECK(r.out == "");
+  CHECK(r.err == f.posture.string() + ": /joints/" + arm + ": must have " + std::to_string(n) +
+                     " angles, got " + std::to_string(n - 1) + "\n");
+}
+
+TEST_CASE("cli: a dual-arm posture that does not close") {
+  auto [problem, posture] = dual_arm_case();
+  const std::string arm = problem["arms"][1]["name"];
+  // Turning the second arm's wrist keeps its position and turns its tool angle by 0.01
+  // rad, so that arm misses the tool pose by 0.01 exactly (to printing precision).
+  json& q = posture["joints"][arm];
+  q[q.size() - 1] = q[q.size() - 1].get<double>() + 0.01;
+  const Files f = write_dual(problem, posture);
+  const Run r = run({"evaluate", f.problem.string(), "--posture", f.posture.string()});
+  CHECK(r.code == 2);
+  CHECK(r.out == "");
+  CHECK(r.err == f.posture.string() + ": /joints: posture does not close: arm \"" + arm +
+                     "\" misses the tool by 1.0e-02 (tolerance 1e-06)\n");
+}
+
+TEST_CASE("cli: a singular posture exits 3") {
+  // Two two-link arms stretched along one line and meeting at the tool: the loop
+  // constraints lose rank (no joint can move the wrists along the line).
+  const json arm_links = json::parse(R"([
+      {"length": 0.3, "mass": 1.0, "com": 0.15, "inertia": 0.01},
+      {"length": 0.3, "mass": 1.0, "com": 0.15, "inertia": 0.01}])");
+  const json arm_joints = json::parse(R"([{"limits": [-3, 3]}, {"limits": [-3, 3]}, {"limits": [-3, 3]}])");
+  const double pi = 3.141592653589793;
+  json problem = {
+      {"format", "sawopt.problem"}, {"version", 1}, {"name", "stretched"},
+      {"arms", {{{"name", "right"}, {"base", {{"position", {0.0, 0.0}}, {"angle", 0.0}}},
+                 {"links", arm_links}, {"joints", arm_joints},
+                 {"grasp", {{"point", {0.0, 0.0}}, {"angle", 0.0}}}},
+                {{"name", "left"}, {"base", {{"position", {1.2, 0.0}}, {"angle", pi}}},
+                 {"links", arm_links}, {"joints", arm_joints},
+                 {"grasp", {{"point", {0.0, 0.0}}, {"angle", pi}}}}}},
+      {"tool", {{"mass", 1.0}, {"com", {0.1, 0.0}}, {"inertia", 0.01},
+                {"blade", {{"from", {0.0, 0.0}}, {"to", {0.2, 0.0}}}}}},
+      {"task", {{"direction", {1.0, 0.0}}, {"speed", 1.0}}}};
+  const json posture = {{"joints", {{"right", {0.0, 0.0, 0.0}}, {"left", {0.0, 0.0, 0.0}}}},
+                        {"blade", 0.5}};
+  const Files f = write_dual(problem, posture);
+  const fs::path out = f.dir / "out.json";
+  const Run r = run({"evaluate", f.problem.string(), "--posture", f.posture.string(), "-o", out.string()});
+  CHECK(r.code == 3);
+  CHECK(r.out == "");
+  CHECK(r.err == "sawopt: singular posture: " + f.posture.string() +
+                     ": the loop constraints lose rank or the effective mass along the cutting "
+                     "direction is unbounded, so the measures are not finite\n");
+  CHECK_FALSE(fs::exists(out));
+}
+
+// ---- output ------------------------------------------------------------------------------
+
+TEST_CASE("cli: evaluate every bundled problem with its posture, checked against the library") {
+  const std::vector<Bundled> all = bundled_problems();
+  if (all.empty()) {
+    MESSAGE("problems/ holds no bundled problems yet: skipped");
+    return;
+  }
+  for (const Bundled& b : all) {
+    CAPTURE(b.problem);
+    REQUIRE_MESSAGE(fs::exists(kSource / b.posture), "no posture " << b.posture);
+    const Run v = run({"validate", b.problem.string()});
+    CHECK(v.code == 0);
+    CHECK(v.out.rfind(b.problem.string() + ": valid (", 0) == 0);
+
+    const Run r = run({"evaluate", b.problem.string(), "--posture", b.posture.string()});
+    REQUIRE_MESSAGE(r.code == 0, r.err);
+    CHECK(r.err == "");
+    CHECK(r.out.find("NaN") == std::string::npos);
+    CHECK(r.out.find("nan") == std::string::npos);
+    CHECK(r.out.find("inf") == std::string::npos);
+    const json doc = json::parse(r.out);
+    check_against_library(doc, kSource / b.problem, kSource / b.posture);
+    CHECK_FALSE(doc.contains("geometry"));
+
+    // -o writes exactly what stdout gets, and leaves nothing else in the directory.
+    const fs::path dir = temp_dir();
+    const fs::path out = dir / "out.json";
+    const Run o = run({"evaluate", b.problem.string(), "--posture", b.posture.string(), "-o", out.string()});
+    CHECK(o.code == 0);
+    CHECK(o.out == "");
+    CHECK(o.err == "");
+    CHECK(read_text(out) == r.out);
+    CHECK(listing(dir) == std::set<std::string>{"out.json"});
+
+    // --geometry K adds the sampled impulse geometries, K points per curve.
+    const Run g = run({"evaluate", b.problem.string(), "--posture", b.posture.string(), "--geometry", "12"});
+    REQUIRE(g.code == 0);
+    const json gd = json::parse(g.out);
+    const json& geo = gd.at("geometry");
+    CHECK(geo.at("samples") == 12);
+    CHECK(geo.at("dynamic_ellipse").size() == 12);
+    CHECK(geo.at("external").size() == 12);
+    REQUIRE(geo.at("internal").size() == doc.at("joint_impulses").size());
+    for (std::size_t j = 0; j < geo.at("internal").size(); ++j) {
+      CHECK(geo["internal"][j].at("arm") == doc["joint_impulses"][j].at("arm"));
+      CHECK(geo["internal"][j].at("joint") == doc["joint_impulses"][j].at("joint"));
+      CHECK(geo["internal"][j].at("curve").size() == 12);
+    }
+    check_all_finite(gd);
+    json without = gd;
+    without.erase("geometry");
+    CHECK(without == doc);
+  }
+}
+
+TEST_CASE("cli: -o that cannot be written gives exit 2 and leaves no file behind") {
+  const Files f = write_dual(dual_arm_case().first, dual_arm_case().second);
+  const std::vector<std::string> args = {"evaluate", f.problem.string(), "--posture", f.posture.string(), "-o"};
+  const auto with_out = [&](const fs::path& out) {
+    std::vector<std::string> a = args;
+    a.push_back(out.string());
+    return a;
+  };
+
+  SUBCASE("a directory that does not exist") {
+    const fs::path out = f.dir / "no-such-dir" / "out.json";
+    const Run r = run(with_out(out));
+    CHECK(r.code == 2);
+    CHECK(r.out == "");
+    CHECK(r.err == out.string() + ": cannot write: No such file or directory\n");
+    CHECK_FALSE(fs::exists(out.parent_path()));
+  }
+  SUBCASE("a path below a regular file") {
+    const fs::path out = f.problem / "out.json";
+    const Run r = run(with_out(out));
+    CHECK(r.code == 2);
+    CHECK(r.err == out.string() + ": cannot write: Not a directory\n");
+  }
+  SUBCASE("an existing directory in place of the file") {
+    const fs::path out = f.dir / "taken";
+    fs::create_directory(out);
+    const Run r = run(with_out(out));
+    CHECK(r.code == 2);
+    CHECK(r.err == out.string() + ": cannot write: Is a directory\n");
+    CHECK(fs::is_directory(out));
+    CHECK(listing(f.dir) == std::set<std::string>{"posture.json", "problem.json", "taken"});
+  }
+  SUBCASE("a read-only directory") {
+    const fs::path ro = f.dir / "read-only";
+    fs::create_directory(ro);
+    fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
+    // Root ignores directory permissions; then run the command as "nobody" if we can.
+    std::string as_user;
+    if (::access(ro.c_str(), W_OK) == 0 && ::getuid() == 0 && fs::exists("/usr/bin/setpriv")) {
+      as_user = "/usr/bin/setpriv --reuid=65534 --regid=65534 --clear-groups ";
+    }
+    if (::access(ro.c_str(), W_OK) == 0 && as_user.empty()) {
+      MESSAGE("running with privileges that ignore directory permissions: read-only case skipped");
+    } else {
+      const fs::path out = ro / "out.json";
+      const Run r = run(with_out(out), kSource, as_user);
+      CHECK(r.code == 2);
+      CHECK(r.out == "");
+      CHECK(r.err == out.string() + ": cannot write: Permission denied\n");
+      CHECK(listing(ro).empty());
+    }
+    fs::permissions(ro, fs::perms::owner_all);
+  }
+  SUBCASE("an existing file is replaced whole") {
+    const fs::path out = f.dir / "out.json";
+    write_text(out, std::string(100000, 'x'));  // longer than the output
+    const Run r = run(with_out(out));
+    CHECK(r.code == 0);
+    const Run s = run({"evaluate", f.problem.string(), "--posture", f.posture.string()});
+    CHECK(read_text(out) == s.out);
+    CHECK(listing(f.dir) == std::set<std::string>{"out.json", "posture.json", "problem.json"});
+  }
+  SUBCASE("a relative path, from the current directory") {
+    const Run r = run({"evaluate", "problem.json", "--posture", "posture.json", "-o", "rel.json"}, f.dir);
+    CHECK(r.code == 0);
+    CHECK(json::parse(read_text(f.dir / "rel.json")).at("format") == "sawopt.evaluation");
+  }
+}
+
+TEST_CASE("cli: evaluate reproduces the shared reference cases through the loaders") {
+  const json cases = read_json(kSource / "tests/data/reference-cases.json").at("cases");
+  REQUIRE(cases.size() > 0);
+  int n = 0;
+  for (const json& c : cases) {
+    CAPTURE(n);
+    const Files f = write_dual(c.at("problem"), c.at("posture"));
+    const Run r = run({"evaluate", f.problem.string(), "--posture", f.posture.string()});
+    REQUIRE_MESSAGE(r.code == 0, r.err);
+    const json doc = json::parse(r.out);
+    const json& x = c.at("expected");
+    check_all_finite(doc);
+
+    for (const char* key : {"F_imp", "w_ii", "effective_mass"}) {
+      CAPTURE(key);
+      CHECK(near(doc.at(key).get<double>(), x.at(key).get<double>()));
+    }
+    // Angles compare on a scale of one radian; vectors on the scale of their length.
+    CHECK(near(doc.at("tool_angle").get<double>(), x.at("tool_angle").get<double>(), 1e-9, 1.0));
+    const auto vec_near = [](const json& a, const json& b) {
+      const double scale = std::hypot(b.at(0).get<double>(), b.at(1).get<double>());
+      return near(a.at(0).get<double>(), b.at(0).get<double>(), 1e-9, scale) &&
+             near(a.at(1).get<double>(), b.at(1).get<double>(), 1e-9, scale);
+    };
+    CHECK(vec_near(doc.at("contact_point"), x.at("contact_point")));
+    CHECK(vec_near(doc.at("external_impulse"), x.at("external_impulse")));
+
+    const json& got = doc.at("joint_impulses");
+    const json& want = x.at("joint_impulses");
+    REQUIRE(got.size() == want.size());
+    for (std::size_t j = 0; j < got.size(); ++j) {
+      CAPTURE(j);
+      CHECK(got[j].at("arm") == want[j].at("arm"));
+      CHECK(got[j].at("joint") == want[j].at("joint"));
+      CHECK(vec_near(got[j].at("impulse"), want[j].at("impulse")));
+      CHECK(near(got[j].at("magnitude").get<double>(), want[j].at("magnitude").get<double>()));
+    }
+    CHECK(doc.at("violations") == x.at("violations"));
+    CHECK(doc.at("feasible") == x.at("feasible"));
+    ++n;
+  }
+  CHECK(n == static_cast<int>(cases.size()));
+}
