@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Installs whatever is missing (scripts/setup.sh), then configures and builds sawopt in
+# Release. Safe to run again: it only rebuilds what changed.
+#   SAWOPT_BUILD_DIR  build directory (default: build)
+#   SAWOPT_JOBS       parallel build jobs (default: 2)
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+build_dir="${SAWOPT_BUILD_DIR:-build}"
+bash scripts/setup.sh
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release
+cmake --build "$build_dir" -j"${SAWOPT_JOBS:-2}"

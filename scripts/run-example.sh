@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Set-up, build (scripts/build.sh), then sawopt's main job on a bundled problem, with the
+# JSON on stdout.
+#   SAWOPT_BUILD_DIR  build directory (default: build)
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+build_dir="${SAWOPT_BUILD_DIR:-build}"
+bash scripts/build.sh >&2
+sawopt="$build_dir/sawopt"
+
+# The example: one line, easy to change (it becomes `solve` once the optimizer lands).
+example=("$sawopt" evaluate problems/paper-dual-arm.json --posture problems/postures/paper-dual-arm.json)
+
+echo "+ ${example[*]}" >&2
+"${example[@]}"
