@@ -1,0 +1,59 @@
+#include "sawopt/error.hpp"
+
+#include <cassert>
+#include <cstdio>
+#include <utility>
+
+namespace sawopt {
+namespace {
+
+// A JSON pointer holds object keys verbatim, so a key with a control character in it would
+// break the one-line-per-problem promise; show such characters escaped instead.
+std::string printable(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", u);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string join_lines(const std::vector<Diagnostic>& diagnostics) {
+  std::string out;
+  for (const auto& d : diagnostics) {
+    if (!out.empty()) out += '\n';
+    out += d.line();
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string Diagnostic::line() const {
+  std::string out = file;
+  out += ": ";
+  if (!pointer.empty()) {
+    out += printable(pointer);
+    out += ": ";
+  }
+  out += message;
+  return out;
+}
+
+InputError::InputError(std::vector<Diagnostic> diagnostics)
+    : std::runtime_error(join_lines(diagnostics)), diagnostics_(std::move(diagnostics)) {
+  assert(!diagnostics_.empty() && "an InputError names at least one problem");
+}
+
+InputError::InputError(std::string file, std::string pointer, std::string message)
+    : InputError(std::vector<Diagnostic>{
+          Diagnostic{std::move(file), std::move(pointer), std::move(message)}}) {}
+
+}  // namespace sawopt
