@@ -1,0 +1,124 @@
+#include "sawopt/posture.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sawopt/error.hpp"
+#include "sawopt/problem_io.hpp"
+
+namespace sawopt {
+
+using nlohmann::json;
+
+// Defined in problem_io.cpp, so that problems and postures word their messages alike.
+namespace detail {
+std::string pointer_token(std::string_view key);
+std::string show(const nlohmann::json& v);
+std::optional<std::string> number_problem(const nlohmann::json& v);
+}  // namespace detail
+
+Posture parse_posture(const nlohmann::json& doc, const Problem& problem, std::string_view source) {
+  using detail::show;
+  std::vector<Diagnostic> diagnostics;
+  const auto report = [&](std::string pointer, std::string message) {
+    diagnostics.push_back({std::string(source), std::move(pointer), std::move(message)});
+  };
+  if (!doc.is_object())
+    throw InputError(std::string(source), "", "must be an object, got " + show(doc));
+
+  if (const auto f = doc.find("format"); f != doc.end()) {
+    if (!(f->is_string() && *f == "sawopt.posture")) {
+      report("/format", "must be \"sawopt.posture\", got " + show(*f));
+    }
+  }
+  if (const auto v = doc.find("version"); v != doc.end()) {
+    if (!(v->is_number_integer() && *v == 1))
+      report("/version", "must be the integer 1, got " + show(*v));
+  }
+
+  const auto joints = doc.find("joints");
+  if (joints == doc.end()) {
+    report("", "missing required key \"joints\"");
+  } else if (!joints->is_object()) {
+    report("/joints", "must be an object, got " + show(*joints));
+  } else {
+    for (const ArmSpec& arm : problem.arms) {
+      const auto q = joints->find(arm.name);
+      if (q == joints->end()) {
+        report("/joints", "missing arm " + show(json(arm.name)));
+        continue;
+      }
+      const std::string ptr = "/joints/" + detail::pointer_token(arm.name);
+      const std::string n = std::to_string(arm.joints.size());
+      if (!q->is_array()) {
+        report(ptr, "must be an array of " + n + " numbers, got " + show(*q));
+      } else if (q->size() != arm.joints.size()) {
+        report(ptr, "must have " + n + " angles, got " + std::to_string(q->size()));
+      } else {
+        for (std::size_t k = 0; k < q->size(); ++k) {
+          if (auto problem_of = detail::number_problem((*q)[k])) {
+            report(ptr + "/" + std::to_string(k), std::move(*problem_of));
+          }
+        }
+      }
+    }
+    for (auto it = joints->begin(); it != joints->end(); ++it) {
+      const bool known = std::any_of(problem.arms.begin(), problem.arms.end(),
+                                     [&](const ArmSpec& a) { return a.name == it.key(); });
+      if (!known) {
+        report("/joints/" + detail::pointer_token(it.key()), "no arm of that name in the problem");
+      }
+    }
+  }
+
+  const auto blade = doc.find("blade");
+  if (blade == doc.end()) {
+    report("", "missing required key \"blade\"");
+  } else if (auto problem_of = detail::number_problem(*blade)) {
+    report("/blade", std::move(*problem_of));
+  } else if (const double s = blade->get<double>(); !(s >= 0 && s <= 1)) {
+    report("/blade", "must be in [0, 1], got " + show(*blade));
+  }
+
+  for (auto it = doc.begin(); it != doc.end(); ++it) {
+    const std::string& k = it.key();
+    if (k != "format" && k != "version" && k != "joints" && k != "blade") {
+      report("/" + detail::pointer_token(k), "unknown key");
+    }
+  }
+  if (!diagnostics.empty()) throw InputError(std::move(diagnostics));
+
+  Posture posture;
+  posture.q.resize(problem.num_joints());
+  Eigen::Index i = 0;
+  for (const ArmSpec& arm : problem.arms) {
+    for (const json& angle : joints->at(arm.name)) posture.q[i++] = angle.get<double>();
+  }
+  posture.blade = blade->get<double>();
+  return posture;
+}
+
+Posture load_posture(const std::filesystem::path& file, const Problem& problem) {
+  return parse_posture(read_json_file(file), problem, file.string());
+}
+
+nlohmann::json to_json(const Posture& posture, const Problem& problem) {
+  assert(posture.q.size() == problem.num_joints() && "posture does not fit the problem");
+  assert(posture.q.allFinite() && std::isfinite(posture.blade));
+  json joints = json::object();
+  Eigen::Index i = 0;
+  for (const ArmSpec& arm : problem.arms) {
+    json q = json::array();
+    for (std::size_t k = 0; k < arm.joints.size(); ++k) q.push_back(posture.q[i++]);
+    joints[arm.name] = std::move(q);
+  }
+  return {{"joints", std::move(joints)}, {"blade", posture.blade}};
+}
+
+}  // namespace sawopt
