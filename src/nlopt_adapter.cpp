@@ -69,6 +69,7 @@ class Run {
   // nlopt_func: f(x) and its gradient when NLopt asks for one.
   static double objective(unsigned n, const double* x, double* grad, void* data) {
     Run& run = *static_cast<Run*>(data);
+    if (++run.objective_calls_ > 1 && run.halted_) run.opt_->force_stop();  // see halt()
     const bool ok = run.at(x, grad != nullptr);
     if (grad != nullptr) {
       if (ok) std::copy(run.grad_f_.begin(), run.grad_f_.end(), grad);
@@ -150,9 +151,13 @@ class Run {
     detail::offer(best_, n_, x, f_, violation, options_.feasibility_tolerance);
   }
 
+  // Stops NLopt (and AUGLAG's subsidiary run: NLopt forwards it). Not within the first
+  // objective call: NLopt 2.7.1's original DIRECT, stopped there, reads an index it has not
+  // set yet (valgrind; a crash under ASan). Until the next call the callbacks return
+  // HUGE_VAL without evaluating, and that call passes the stop on.
   void halt() {
     halted_ = true;
-    opt_->force_stop();  // also stops AUGLAG's subsidiary run (NLopt forwards it)
+    if (objective_calls_ > 1) opt_->force_stop();
   }
 
   NlpProblem& problem_;
@@ -167,7 +172,7 @@ class Run {
   bool valid_ = false, has_gradients_ = false;
 
   NlpResult best_;
-  int evaluations_ = 0;
+  int evaluations_ = 0, objective_calls_ = 0;
   bool halted_ = false, cut_short_ = false, budget_spent_ = false;
   std::exception_ptr error_;
 };

@@ -275,7 +275,7 @@ TEST_CASE("nlp: an exception from evaluate() leaves both solvers; the next run i
   REQUIRE(reference_local.evaluations > 50);
   CHECK(reference_global.evaluations == 500);  // a hard budget, even for the original DIRECT
 
-  for (const int n : {5, 50}) {
+  for (const int n : {1, 5, 50}) {  // 1: NLopt's original DIRECT must not be stopped there
     CAPTURE(n);
     const std::string message = "evaluate failed on call " + std::to_string(n);
     Rosenbrock problem;
