@@ -267,6 +267,11 @@ TEST_CASE("cli: unknown options and subcommands are usage errors") {
   CHECK(r.code == 2);
   CHECK(r.err == "--posture is required\n" + kUsageHint);
 
+  r = run({"evaluate", f.problem.string(), "--posture", f.posture.string(), "-o", ""});
+  CHECK(r.code == 2);
+  CHECK(r.out == "");
+  CHECK(r.err == "--output: the output path is empty\n" + kUsageHint);
+
   r = run({"evaluate", f.problem.string(), "--posture", f.posture.string(), "--geometry", "2"});
   CHECK(r.code == 2);
   CHECK(r.err == "--geometry: Value 2 not in range 3 to 100000\n" + kUsageHint);
@@ -531,6 +536,13 @@ TEST_CASE("cli: -o that cannot be written gives exit 2 and leaves no file behind
     const Run s = run({"evaluate", f.problem.string(), "--posture", f.posture.string()});
     CHECK(read_text(out) == s.out);
     CHECK(listing(f.dir) == std::set<std::string>{"out.json", "posture.json", "problem.json"});
+  }
+  SUBCASE("-o - is stdout") {
+    const Run r = run({"evaluate", "problem.json", "--posture", "posture.json", "-o", "-"}, f.dir);
+    const Run s = run({"evaluate", "problem.json", "--posture", "posture.json"}, f.dir);
+    CHECK(r.code == 0);
+    CHECK(r.out == s.out);
+    CHECK(listing(f.dir) == std::set<std::string>{"posture.json", "problem.json"});
   }
   SUBCASE("a relative path, from the current directory") {
     const Run r = run({"evaluate", "problem.json", "--posture", "posture.json", "-o", "rel.json"}, f.dir);

@@ -10,12 +10,15 @@
 namespace sawopt::cli {
 
 CLI::Option* add_output_option(CLI::App& command, std::string& out) {
-  return command.add_option("-o,--output", out, "write the JSON to OUT instead of stdout")
-      ->option_text("OUT");
+  return command.add_option("-o,--output", out, "write the JSON to OUT instead of stdout (\"-\": stdout)")
+      ->option_text("OUT")
+      ->check([](const std::string& path) {
+        return path.empty() ? std::string("the output path is empty") : std::string();
+      });
 }
 
 void emit_json(const nlohmann::json& doc, const std::string& out) {
-  if (!out.empty()) {
+  if (!out.empty() && out != "-") {
     write_json_file(out, doc);
     return;
   }

@@ -50,11 +50,11 @@ void add_plot(CLI::App& app);
 
 // ---- shared helpers (commands.cpp) ------------------------------------------------------
 /// Adds the `-o,--output OUT` option every JSON-writing command takes; `out` stays empty
-/// when it is not given.
+/// when it is not given. An empty OUT is a usage error; "-" means stdout.
 CLI::Option* add_output_option(CLI::App& command, std::string& out);
 
 /// Writes `doc` to the file `out` (atomically, see sawopt::write_json_file), or to stdout
-/// when `out` is empty. Throws InputError when the file or stdout cannot be written, and
+/// when `out` is empty or "-". Throws InputError when the file or stdout cannot be written, and
 /// std::logic_error (an internal error) on a NaN or infinity in `doc`.
 void emit_json(const nlohmann::json& doc, const std::string& out);
 
