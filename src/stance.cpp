@@ -112,7 +112,17 @@ bool StanceSpace::supports(const Model& model, std::string* why) {
   return true;
 }
 
-StanceSpace::StanceSpace(const Model& model) : model_(&model) {
+double default_max_effective_mass(const Model& model) {
+  const Problem& pb = model.problem();
+  double total = pb.tool.mass;
+  for (const ArmSpec& arm : pb.arms)
+    for (const LinkSpec& l : arm.links) total += l.mass;
+  return kDefaultEffectiveMassFactor * total;
+}
+
+StanceSpace::StanceSpace(const Model& model, std::optional<double> max_effective_mass)
+    : model_(&model),
+      max_effective_mass_(max_effective_mass.value_or(default_max_effective_mass(model))) {
   const Problem& pb = model.problem();
   for (int a = 0; a < model.num_arms(); ++a) {
     if (model.num_links(a) < 2) {
@@ -179,6 +189,7 @@ StanceSpace::StanceSpace(const Model& model) : model_(&model) {
 }
 
 std::string StanceSpace::constraint_name(int i) const {
+  if (i == num_constraints() - 1) return "effective mass <= " + std::to_string(max_effective_mass_) + " kg";
   const int a = i / kConstraintsPerArm, k = i % kConstraintsPerArm;
   const ArmSpec& arm = model_->problem().arms[a];
   const int n = static_cast<int>(arm.links.size());
@@ -253,7 +264,9 @@ const StanceValue& StanceEvaluator::evaluate(const double* x, unsigned branch, b
     v.status = im.out_real.status;
     v.F_imp = v.status == EvalStatus::ok ? im.out_real.F_imp : 0.0;
     v.w_ii = v.status == EvalStatus::ok ? im.out_real.w_ii : 0.0;
-    for (int i = 0; i < ng; ++i) v.g[i] = im.g[i];
+    for (int i = 0; i < ng - 1; ++i) v.g[i] = im.g[i];
+    // 1 - m_max n^T A n <= 0  <=>  effective mass <= m_max.
+    v.g[ng - 1] = v.status == EvalStatus::ok ? 1 - space_->max_effective_mass() * im.out_real.nAn : 1.0;
     return v;
   }
   for (int first = 0; first < dim; first += kChunk) {
@@ -275,9 +288,11 @@ const StanceValue& StanceEvaluator::evaluate(const double* x, unsigned branch, b
     for (int j = first; j < last; ++j) {
       v.d_F_imp[j] = ok ? o.F_imp.d[j - first] : 0.0;
       v.d_w_ii[j] = ok ? o.w_ii.d[j - first] : 0.0;
-      for (int i = 0; i < ng; ++i) v.d_g(i, j) = im.g_dual[i].d[j - first];
+      for (int i = 0; i < ng - 1; ++i) v.d_g(i, j) = im.g_dual[i].d[j - first];
+      v.d_g(ng - 1, j) = ok ? -space_->max_effective_mass() * o.nAn.d[j - first] : 0.0;
     }
-    for (int i = 0; i < ng; ++i) v.g[i] = im.g_dual[i].v;
+    for (int i = 0; i < ng - 1; ++i) v.g[i] = im.g_dual[i].v;
+    v.g[ng - 1] = ok ? 1 - space_->max_effective_mass() * o.nAn.v : 1.0;
   }
   return v;
 }

@@ -12,7 +12,14 @@
 // is >= 0, 1: <= 0), and its wrist from the tool angle. Every stance therefore closes
 // exactly, for one arm or many, and the workspace and tool-angle bounds become box bounds.
 // What remains as inequality constraints g(x) <= 0 is, per arm, reachability and the
-// limits of the three joints that inverse kinematics sets (kConstraintsPerArm entries).
+// limits of the three joints that inverse kinematics sets (kConstraintsPerArm entries),
+// and last one constraint for the whole mechanism: effective mass <= max_effective_mass.
+//
+// Why the last: near a singular posture (an arm stretched so that the contact point cannot
+// move along n) the effective mass, and with it F_imp, grows without bound while the
+// joints take the blow: the joint impulses S F_imp grow with it. Bounding the effective
+// mass keeps F_imp finite and the front meaningful; the default bound is
+// kDefaultEffectiveMassFactor times the mechanism's total mass (links and tool).
 //
 // Requires every arm to have at least two links (checked by supports()).
 
@@ -36,15 +43,23 @@ inline constexpr int kConstraintsPerArm = 8;
 /// This bounds the effective mass of a stretched arm and with it F_imp (README, Optimizer).
 inline constexpr double kReachMargin = 1e-6;
 
+/// Default max_effective_mass = this factor times the total mass of all links and the tool.
+inline constexpr double kDefaultEffectiveMassFactor = 10.0;
+
+/// The default bound on the effective mass for `model` (kg).
+double default_max_effective_mass(const Model& model);
+
 class StanceSpace {
  public:
   /// Throws InputError (naming the problem file and the arm) if an arm has one link.
-  explicit StanceSpace(const Model& model);
+  /// max_effective_mass (kg): nullopt for default_max_effective_mass(model).
+  explicit StanceSpace(const Model& model, std::optional<double> max_effective_mass = {});
 
   const Model& model() const { return *model_; }
   /// Number of stance coordinates with a free (true) or fixed (false) contact point.
   int dimension(bool free_contact) const { return (free_contact ? 4 : 2) + num_redundant_; }
-  int num_constraints() const { return kConstraintsPerArm * model_->num_arms(); }
+  int num_constraints() const { return kConstraintsPerArm * model_->num_arms() + 1; }
+  double max_effective_mass() const { return max_effective_mass_; }
   int num_branches() const { return 1 << model_->num_arms(); }
   /// The box of the free-contact coordinates: workspace (or the arms' common reach when
   /// the workspace is unbounded), tool-angle range (or [-pi, pi]), [0, 1], joint limits.
@@ -62,6 +77,7 @@ class StanceSpace {
  private:
   const Model* model_;
   int num_redundant_ = 0;
+  double max_effective_mass_ = 0;
   std::vector<int> redundant_offset_;
   Eigen::VectorXd lower_, upper_;
 };

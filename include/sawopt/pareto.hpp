@@ -1,0 +1,94 @@
+#pragma once
+// The multi-objective stance optimizer: maximise F_imp, minimise w_ii, over the arm
+// redundancy and the contact location, under joint limits, workspace and tool-angle bounds.
+//
+// Method (README, "Optimizer"): epsilon-constraint scalarisation, which reaches non-convex
+// parts of the front. Both anchors first (best F_imp alone; least w_ii alone), then
+// `points - 2` levels of w_ii evenly between them, each "maximise F_imp s.t. w_ii <= eps".
+// Every subproblem, on every elbow branch: a seeded random archive gives starts, NLopt's
+// GN_DIRECT_L searches globally on the exact-penalty objective, Ipopt refines with exact gradients from the better of
+// the two; then a non-dominance filter. Deterministic for a given seed, whatever the
+// thread count.
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+
+#include "sawopt/model.hpp"
+
+namespace sawopt {
+
+struct SolveOptions {
+  std::uint64_t seed = 1;
+  int points = 25;                    ///< Pareto points asked for, >= 2
+  std::optional<double> time_limit;   ///< wall seconds; the best set so far is returned
+  int threads = 2;                    ///< NLopt stages run in parallel; Ipopt is serialised
+  int archive_samples = 4000;         ///< random stances per elbow branch and coordinate
+  int global_evaluations = 600;       ///< NLopt budget per subproblem and branch, per coordinate
+  int refine_iterations = 60;         ///< Ipopt iterations per subproblem and branch
+  /// Bound on the effective mass (kg) that keeps F_imp finite near singular postures
+  /// (stance.hpp); nullopt for default_max_effective_mass().
+  std::optional<double> max_effective_mass;
+  /// Called with the fraction done (0..1), from the calling thread only.
+  std::function<void(double)> progress;
+  /// Polled; true stops the solve early (the result is then marked cut_short).
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+/// One point of the front: a feasible posture and its measures.
+struct ParetoPoint {
+  Eigen::VectorXd q;        ///< all joint angles (CONTRACT 3 order)
+  double blade = 0;         ///< s
+  double F_imp = 0, w_ii = 0;
+  Eigen::Vector2d p_WC{0, 0};
+  double tool_angle = 0;
+  unsigned branch = 0;      ///< elbow branch bits (StanceSpace)
+  std::string origin;       ///< which subproblem found it: "anchor F_imp", "anchor w_ii", "eps 3"
+};
+
+enum class SolveStatus { ok, cut_short, infeasible };
+
+struct ParetoSet {
+  SolveStatus status = SolveStatus::ok;
+  std::string message;                 ///< for infeasible: which constraint group cannot be met
+  std::vector<ParetoPoint> points;     ///< mutually non-dominated, sorted by F_imp ascending
+  double hypervolume = 0;              ///< of (F_imp max, w_ii min) against `reference`
+  Eigen::Vector2d reference{0, 0};     ///< (F_imp, w_ii) of the reference point
+  Eigen::Vector2d ideal{0, 0}, nadir{0, 0};  ///< (F_imp, w_ii)
+  int knee = -1;                       ///< index into points
+  // Metadata.
+  std::uint64_t seed = 0;
+  long evaluations = 0;
+  std::map<std::string, int> ipopt_outcomes;
+  std::map<std::string, int> nlopt_outcomes;
+  double wall_seconds = 0;
+  int threads = 1;
+  int branches = 1;
+};
+
+/// Runs the optimizer. Throws InputError if the model has a one-link arm.
+ParetoSet solve(const Model& model, const SolveOptions& options);
+
+/// The `solve` document of CONTRACT 5 ("format": "sawopt.pareto").
+nlohmann::json to_json(const Model& model, const ParetoSet& set);
+
+/// One front or map point as JSON: F_imp, w_ii, posture, contact_point, tool_angle,
+/// joint_impulses (re-evaluated through evaluate(), so the numbers are evaluate()'s).
+nlohmann::json point_to_json(const Model& model, const ParetoPoint& point);
+
+/// 2-D hypervolume of points (F, w) (maximise F, minimise w) against reference (F_r, w_r);
+/// points that do not dominate the reference add nothing.
+double hypervolume(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& reference);
+
+/// Indices of the mutually non-dominated points among (F, w), sorted by F ascending;
+/// of duplicates the first is kept.
+std::vector<int> non_dominated(const std::vector<Eigen::Vector2d>& points);
+
+}  // namespace sawopt

@@ -1,0 +1,68 @@
+#pragma once
+// "Where to saw" (paper VII): over a grid of contact points in the workspace box, the best
+// F_imp and the least w_ii that the arm redundancy and the blade location allow at each.
+//
+// Each cell holds its contact point fixed and searches the remaining stance coordinates
+// (tool angle, blade, redundant joints) on every elbow branch: a deterministic lattice of
+// starts, then NLopt's gradient-based LD_SLSQP from the best start of each goal (and from
+// the neighbouring cell's answer), keeping the better of start and refinement.
+//
+// The optimal sawing region: with each reachable cell's measures normalised over the
+// reachable cells, f = (F - F_min) / (F_max - F_min) and u = (w_max - w) / (w_max - w_min)
+// (both 1 at the best), the cell's score is (f + u) / 2, and the region is every reachable
+// cell whose score is within kRegionTolerance of the best score.
+
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json_fwd.hpp>
+
+#include "sawopt/model.hpp"
+#include "sawopt/pareto.hpp"
+
+namespace sawopt {
+
+inline constexpr double kRegionTolerance = 0.05;
+
+struct MapOptions {
+  std::optional<int> nx, ny;      ///< grid points per axis; default about 1 cm spacing
+  int threads = 2;
+  int phi_samples = 16, blade_samples = 6;  ///< start lattice per branch
+  std::optional<double> time_limit;
+  std::optional<double> max_effective_mass;  ///< as in SolveOptions
+  std::function<void(double)> progress;  ///< fraction done, from the calling thread
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+struct MapCell {
+  int ix = 0, iy = 0;
+  Eigen::Vector2d p_WC{0, 0};
+  bool reachable = false;     ///< some feasible posture puts the contact point here
+  bool computed = false;      ///< false when the run was cut short before this cell
+  ParetoPoint best_F_imp;     ///< the posture of the best F_imp here
+  ParetoPoint least_w_ii;     ///< the posture of the least w_ii here
+  double score = 0;           ///< (f + u) / 2, see above
+  bool optimal = false;       ///< in the optimal sawing region
+};
+
+struct WorkspaceMap {
+  int nx = 0, ny = 0;
+  Eigen::Vector2d lower{0, 0}, upper{0, 0};  ///< grid corners (m)
+  std::vector<MapCell> cells;                ///< row by row: index iy * nx + ix
+  bool cut_short = false;
+  double wall_seconds = 0;
+  long evaluations = 0;
+  double best_score = 0;
+};
+
+/// Throws InputError for a one-link arm, or for a grid of fewer than 1 x 1 cells.
+WorkspaceMap map_workspace(const Model& model, const MapOptions& options);
+
+/// The `map` document of CONTRACT 5.
+nlohmann::json to_json(const Model& model, const WorkspaceMap& map);
+
+}  // namespace sawopt

@@ -1,0 +1,114 @@
+#pragma once
+// A stance subproblem as the one problem type (NlpProblem) both solvers consume.
+
+#include <cmath>
+#include <algorithm>
+#include <limits>
+#include <vector>
+
+#include "sawopt/nlp.hpp"
+#include "sawopt/stance.hpp"
+
+namespace sawopt::detail {
+
+enum class Goal { max_F_imp, min_w_ii };
+
+/// Goal max_F_imp: minimise -F/F_scale s.t. the stance constraints and w <= bound.
+/// Goal min_w_ii:  minimise  w/w_scale s.t. the stance constraints and F >= bound.
+/// An infinite bound drops the extra constraint (it reads -1). A posture the kernel cannot
+/// evaluate (singular) gets the worst objective and a violated extra constraint.
+class StanceSubproblem final : public NlpProblem {
+ public:
+  StanceSubproblem(StanceEvaluator& evaluator, unsigned branch, Goal goal, double bound,
+                   double F_scale, double w_scale)
+      : ev_(evaluator), branch_(branch), goal_(goal), bound_(bound), F_scale_(F_scale),
+        w_scale_(w_scale) {}
+
+  int dimension() const override { return ev_.dimension(); }
+  int num_constraints() const override { return ev_.space().num_constraints() + 1; }
+  void bounds(double* lower, double* upper) const override { ev_.bounds(lower, upper); }
+
+  double evaluate(const double* x, double* g, double* grad_f, double* jac_g) override {
+    const bool grads = grad_f || jac_g;
+    const StanceValue& v = ev_.evaluate(x, branch_, grads);
+    const int n = dimension(), m = ev_.space().num_constraints();
+    const bool ok = v.status == EvalStatus::ok;
+    if (g) {
+      for (int i = 0; i < m; ++i) g[i] = v.g[i];
+      if (!ok) g[m] = 1;
+      else if (!std::isfinite(bound_)) g[m] = -1;
+      else if (goal_ == Goal::max_F_imp) g[m] = (v.w_ii - bound_) / w_scale_;
+      else g[m] = (bound_ - v.F_imp) / F_scale_;
+    }
+    if (jac_g) {
+      for (int i = 0; i < m; ++i)
+        for (int j = 0; j < n; ++j) jac_g[i * n + j] = v.d_g(i, j);
+      for (int j = 0; j < n; ++j) {
+        double d = 0;
+        if (ok && std::isfinite(bound_)) {
+          d = goal_ == Goal::max_F_imp ? v.d_w_ii[j] / w_scale_ : -v.d_F_imp[j] / F_scale_;
+        }
+        jac_g[m * n + j] = d;
+      }
+    }
+    if (grad_f) {
+      for (int j = 0; j < n; ++j) {
+        grad_f[j] = !ok ? 0.0
+                        : goal_ == Goal::max_F_imp ? -v.d_F_imp[j] / F_scale_
+                                                   : v.d_w_ii[j] / w_scale_;
+      }
+    }
+    if (!ok) return kWorst;
+    return goal_ == Goal::max_F_imp ? -v.F_imp / F_scale_ : v.w_ii / w_scale_;
+  }
+
+  static constexpr double kWorst = 1e3;
+
+ private:
+  StanceEvaluator& ev_;
+  unsigned branch_;
+  Goal goal_;
+  double bound_, F_scale_, w_scale_;
+};
+
+}  // namespace sawopt::detail
+
+namespace sawopt::detail {
+
+/// The unconstrained exact-penalty view of a problem, f + weight * sum max(0, g_i), for
+/// global algorithms that take only box bounds (NLopt's DIRECT-L: deterministic, and fast
+/// where the original DIRECT's handling of infeasible points is quadratic in their number).
+/// Remembers the best truly feasible point it was asked about.
+class PenaltyProblem final : public NlpProblem {
+ public:
+  PenaltyProblem(NlpProblem& inner, double weight, double tolerance)
+      : inner_(inner), weight_(weight), tolerance_(tolerance), g_(inner.num_constraints()) {}
+
+  int dimension() const override { return inner_.dimension(); }
+  int num_constraints() const override { return 0; }
+  void bounds(double* lower, double* upper) const override { inner_.bounds(lower, upper); }
+  double evaluate(const double* x, double*, double*, double*) override {
+    const double f = inner_.evaluate(x, g_.data(), nullptr, nullptr);
+    double excess = 0, worst = -INFINITY;
+    for (double gi : g_) {
+      excess += std::max(0.0, gi);
+      worst = std::max(worst, gi);
+    }
+    if (worst <= tolerance_ && (best_x_.empty() || f < best_f_)) {
+      best_f_ = f;
+      best_x_.assign(x, x + dimension());
+    }
+    return f + weight_ * excess;
+  }
+  /// The best feasible point asked about, empty if none.
+  const std::vector<double>& best_feasible() const { return best_x_; }
+
+ private:
+  NlpProblem& inner_;
+  double weight_, tolerance_;
+  std::vector<double> g_;
+  std::vector<double> best_x_;
+  double best_f_ = INFINITY;
+};
+
+}  // namespace sawopt::detail
