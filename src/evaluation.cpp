@@ -80,11 +80,13 @@ const Evaluation& evaluate(const Model& model, Workspace& workspace,
   r.effective_mass = 1.0 / out.nAn;
   r.A_W << out.a[0], out.a[1], out.a[2], out.a[3];
   r.F_ext_W = -r.F_imp * model.problem().task.n_W;
+  const double fx = r.F_ext_W.x(), fy = r.F_ext_W.y();
   for (int i = 0; i < 2 * jn; ++i) {
-    r.S(i, 0) = b.s[2 * i];
-    r.S(i, 1) = b.s[2 * i + 1];
+    const double s0 = b.s[2 * i], s1 = b.s[2 * i + 1];
+    r.S(i, 0) = s0;
+    r.S(i, 1) = s1;
+    r.joint_impulses_W[i] = s0 * fx + s1 * fy;
   }
-  r.joint_impulses_W.noalias() = r.S * r.F_ext_W;
   return r;
 }
 

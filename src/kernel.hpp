@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "dual.hpp"
@@ -57,42 +58,81 @@ template <class T> V2<T> rotate(const T& c, const T& s, const Eigen::Vector2d& p
   return {c * p.x() - s * p.y(), s * p.x() + c * p.y()};
 }
 
-// In-place Cholesky of the n x n row-major SPD matrix a (lower triangle used and
-// overwritten by L). Returns false if a pivot falls below `tolerance` times its diagonal.
-template <class T>
-bool cholesky(T* a, int n, double tolerance) {
+// Dense kernels for the small SPD systems of the model: the n x n row-major matrix `a`
+// (lower triangle used, overwritten by L), right-hand sides as n x 2 row-major blocks.
+// Each has a compile-time size N for the common sizes (1..4: arms of up to four links,
+// one or two arms), where the loops unroll, and N = 0 for any n.
+template <int N, class T>
+bool cholesky_n(T* a, int n_runtime, double tolerance) {
+  const int n = N > 0 ? N : n_runtime;
   for (int j = 0; j < n; ++j) {
     T d = a[j * n + j];
     for (int k = 0; k < j; ++k) d -= a[j * n + k] * a[j * n + k];
     if (!(value(d) > tolerance * std::abs(value(a[j * n + j])))) return false;
     const T ljj = sqrt(d);
+    const T inv = 1.0 / ljj;
     a[j * n + j] = ljj;
     for (int i = j + 1; i < n; ++i) {
       T v = a[i * n + j];
       for (int k = 0; k < j; ++k) v -= a[i * n + k] * a[j * n + k];
-      a[i * n + j] = v / ljj;
+      a[i * n + j] = v * inv;
     }
   }
   return true;
 }
-// Solves L y = b in place for a column b of stride `stride`.
-template <class T>
-void forward_substitute(const T* l, int n, T* b, int stride) {
+// Solves L Y = B in place for the n x 2 block b.
+template <int N, class T>
+void solve_lower_n(const T* l, int n_runtime, T* b) {
+  const int n = N > 0 ? N : n_runtime;
   for (int i = 0; i < n; ++i) {
-    T v = b[i * stride];
-    for (int k = 0; k < i; ++k) v -= l[i * n + k] * b[k * stride];
-    b[i * stride] = v / l[i * n + i];
+    T v0 = b[2 * i], v1 = b[2 * i + 1];
+    for (int k = 0; k < i; ++k) {
+      v0 -= l[i * n + k] * b[2 * k];
+      v1 -= l[i * n + k] * b[2 * k + 1];
+    }
+    const T inv = 1.0 / l[i * n + i];
+    b[2 * i] = v0 * inv;
+    b[2 * i + 1] = v1 * inv;
   }
 }
-// Solves L^T x = b in place.
-template <class T>
-void back_substitute(const T* l, int n, T* b, int stride) {
+// Solves L^T X = B in place for the n x 2 block b.
+template <int N, class T>
+void solve_upper_n(const T* l, int n_runtime, T* b) {
+  const int n = N > 0 ? N : n_runtime;
   for (int i = n - 1; i >= 0; --i) {
-    T v = b[i * stride];
-    for (int k = i + 1; k < n; ++k) v -= l[k * n + i] * b[k * stride];
-    b[i * stride] = v / l[i * n + i];
+    T v0 = b[2 * i], v1 = b[2 * i + 1];
+    for (int k = i + 1; k < n; ++k) {
+      v0 -= l[k * n + i] * b[2 * k];
+      v1 -= l[k * n + i] * b[2 * k + 1];
+    }
+    const T inv = 1.0 / l[i * n + i];
+    b[2 * i] = v0 * inv;
+    b[2 * i + 1] = v1 * inv;
   }
 }
+
+#define SAWOPT_DISPATCH_SIZE(call, n, ...)               \
+  switch (n) {                                           \
+    case 1: return call<1>(__VA_ARGS__);                 \
+    case 2: return call<2>(__VA_ARGS__);                 \
+    case 3: return call<3>(__VA_ARGS__);                 \
+    case 4: return call<4>(__VA_ARGS__);                 \
+    default: return call<0>(__VA_ARGS__);                \
+  }
+
+template <class T>
+bool cholesky(T* a, int n, double tolerance) {
+  SAWOPT_DISPATCH_SIZE(cholesky_n, n, a, n, tolerance)
+}
+template <class T>
+void solve_lower(const T* l, int n, T* b) {
+  SAWOPT_DISPATCH_SIZE(solve_lower_n, n, l, n, b)
+}
+template <class T>
+void solve_upper(const T* l, int n, T* b) {
+  SAWOPT_DISPATCH_SIZE(solve_upper_n, n, l, n, b)
+}
+#undef SAWOPT_DISPATCH_SIZE
 
 // Everything the kernel writes, for one scalar type, sized once from the model.
 template <class T>
@@ -134,7 +174,11 @@ struct KernelOut {
   double closure_residual = 0;
 };
 
-inline double wrap_angle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+// The angle in (-pi, pi]; most angles already are, and atan2 of sincos is costly.
+inline double wrap_angle(double a) {
+  if (a > -std::numbers::pi && a <= std::numbers::pi) return a;
+  return std::atan2(std::sin(a), std::cos(a));
+}
 
 // Kinematics (CONTRACT 1), then, unless only_kinematics, the impulse model.
 template <class T>
@@ -169,7 +213,7 @@ void run_kernel(const Model& model, Buffers<T>& b, const T& s_blade, bool only_k
       out.p_WT = p - rotate(c_phi, s_phi, arm.p_TG);
     } else {
       const V2<T> miss = p - (out.p_WT + rotate(c_phi, s_phi, arm.p_TG));
-      const double dist = std::hypot(value(miss.x), value(miss.y));
+      const double dist = std::sqrt(value(miss.x) * value(miss.x) + value(miss.y) * value(miss.y));
       const double turn = std::abs(wrap_angle(value(phi_a) - value(out.phi)));
       out.closure_residual = std::max({out.closure_residual, dist, turn});
     }
@@ -247,8 +291,7 @@ void run_kernel(const Model& model, Buffers<T>& b, const T& s_blade, bool only_k
       Y[2 * i] = col.x;
       Y[2 * i + 1] = col.y;
     }
-    forward_substitute(M, n, Y, 2);
-    forward_substitute(M, n, Y + 1, 2);
+    solve_lower(M, n, Y);
     T k00{}, k01{}, k11{};
     for (int i = 0; i < n; ++i) {
       k00 = k00 + Y[2 * i] * Y[2 * i];
@@ -270,15 +313,13 @@ void run_kernel(const Model& model, Buffers<T>& b, const T& s_blade, bool only_k
   // A = J_C M_t^-1 J_C^T - B^T W^-1 B, with B^T W^-1 B = (L^-1 B)^T (L^-1 B).
   T a00 = inv_mt + inv_it * u_c.x * u_c.x, a01 = inv_it * u_c.x * u_c.y;
   T a11 = inv_mt + inv_it * u_c.y * u_c.y;
-  forward_substitute(W, dim, Bm, 2);
-  forward_substitute(W, dim, Bm + 1, 2);
+  solve_lower(W, dim, Bm);
   for (int i = 0; i < dim; ++i) {
     a00 = a00 - Bm[2 * i] * Bm[2 * i];
     a01 = a01 - Bm[2 * i] * Bm[2 * i + 1];
     a11 = a11 - Bm[2 * i + 1] * Bm[2 * i + 1];
   }
-  back_substitute(W, dim, Bm, 2);
-  back_substitute(W, dim, Bm + 1, 2);
+  solve_upper(W, dim, Bm);
   const T* Lambda = Bm;
   out.a[0] = a00;
   out.a[1] = a01;
@@ -317,8 +358,7 @@ void run_kernel(const Model& model, Buffers<T>& b, const T& s_blade, bool only_k
       Y[2 * i] = y0 * lam[0] + y1 * lam[2];
       Y[2 * i + 1] = y0 * lam[1] + y1 * lam[3];
     }
-    back_substitute(L, n, Y, 2);
-    back_substitute(L, n, Y + 1, 2);
+    solve_upper(L, n, Y);
     const T* dq = Y;
     // Wrist: the last link pushes the tool with -lambda_a.
     T f0x = -lam[0], f0y = -lam[2];  // column 0 (unit F along x): x and y components
