@@ -309,6 +309,11 @@ std::string short_reason(std::string what) {
 }
 
 json parse_text(const std::string& text, const std::string& name) {
+  // nlohmann's lexer takes a NUL byte for the end of the input, so a document followed by
+  // "\0anything" would be accepted whole. JSON text has no raw NUL anywhere: refuse it.
+  if (const auto nul = text.find('\0'); nul != std::string::npos) {
+    throw InputError(name, "", "invalid JSON at " + line_column(text, nul) + ": NUL byte");
+  }
   DomBuilder builder;
   json::sax_parse(text, &builder, json::input_format_t::json, /*strict=*/true,
                   /*ignore_comments=*/false);

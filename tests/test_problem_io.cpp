@@ -396,6 +396,9 @@ TEST_CASE("problem: malformed JSON gives the line and column") {
   CHECK(read_error("{}\n{}") ==
         "invalid JSON at line 2, column 1: unexpected '{'; expected end of input");
   CHECK(read_error("// c\n{}") == "invalid JSON at line 1, column 1: invalid literal");
+  // nlohmann would stop at a NUL byte and accept what precedes it
+  CHECK(read_error(std::string("{}\0garbage", 10)) == "invalid JSON at line 1, column 3: NUL byte");
+  CHECK(read_error(std::string("[1,\n\0]", 6)) == "invalid JSON at line 2, column 1: NUL byte");
   // columns count characters, not bytes
   CHECK(read_error("[\"\xc3\xa9\xc3\xa9\", x]") ==
         "invalid JSON at line 1, column 8: invalid literal");
