@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <limits>
 #include <mutex>
 #include <random>
@@ -130,6 +131,8 @@ const Sample* best_start(const Archive& ar, Goal goal, double bound) {
 // Weight of the constraint excess in DIRECT's penalised objective; the objectives are
 // scaled to about 1, and so are the constraints (radians, cosines, relative mass).
 constexpr double kPenaltyWeight = 10.0;
+// A stance counts as feasible when every constraint is at most this (radians, cosines).
+constexpr double kFeasibility = 1e-10;
 
 struct Task {
   Goal goal;
@@ -144,13 +147,15 @@ struct TaskResult {
   double F = 0, w = 0;
   long evaluations = 0;
   std::string nlopt_status, ipopt_status;
+  std::vector<std::string> nlopt_statuses;  // every branch's, after run_subproblems
   bool cut_short = false;
 };
 
-// NLopt global, then Ipopt from the better of its point and the archive's start; keeps the
-// best feasible of the three, so refinement never makes a subproblem's answer worse.
-TaskResult run_task(StanceEvaluator& ev, const Task& t, const Archive& ar, double F_scale,
-                    double w_scale, const SolveOptions& opt, const StopCondition& stop) {
+// The global stage of one subproblem on one branch: NLopt's DIRECT-L on the exact penalty,
+// and the archive's best start; the better feasible of the two (or, if neither is
+// feasible, DIRECT's least-penalised point as a start for the refinement).
+TaskResult global_stage(StanceEvaluator& ev, const Task& t, const Archive& ar, double F_scale,
+                        double w_scale, const SolveOptions& opt, const StopCondition& stop) {
   TaskResult r;
   if (stop.reached()) {
     r.cut_short = true;
@@ -158,66 +163,122 @@ TaskResult run_task(StanceEvaluator& ev, const Task& t, const Archive& ar, doubl
   }
   StanceSubproblem prob(ev, t.branch, t.goal, t.bound, F_scale, w_scale);
   const int n = prob.dimension();
-  struct Cand {
-    std::vector<double> x;
-    double f;
-  };
-  std::vector<Cand> cands;
+  std::vector<double> g(prob.num_constraints());
+  double best_f = INFINITY;
   auto consider = [&](const std::vector<double>& x) {
-    std::vector<double> g(prob.num_constraints());
     const double f = prob.evaluate(x.data(), g.data(), nullptr, nullptr);
     ++r.evaluations;
-    if (*std::max_element(g.begin(), g.end()) <= 1e-10) cands.push_back({x, f});
+    if (*std::max_element(g.begin(), g.end()) <= kFeasibility && f < best_f) {
+      best_f = f;
+      r.x = x;
+      r.found = true;
+    }
   };
-
   GlobalOptions go;
   go.algorithm = "GN_DIRECT_L";
   go.max_evaluations = opt.global_evaluations * n;
   go.stop = stop;
-  detail::PenaltyProblem penalized(prob, kPenaltyWeight, 1e-10);
+  detail::PenaltyProblem penalized(prob, kPenaltyWeight, kFeasibility);
   const NlpResult global = nlopt_global(penalized, go);
   r.evaluations += global.evaluations;
   r.nlopt_status = global.status;
   r.cut_short |= global.cut_short;
   if (!penalized.best_feasible().empty()) consider(penalized.best_feasible());
-  const Sample* s = best_start(ar, t.goal, t.bound);
-  if (s) consider(s->x);
-
-  std::vector<double> start;
-  if (!cands.empty()) {
-    start = std::min_element(cands.begin(), cands.end(),
-                             [](const Cand& a, const Cand& b) { return a.f < b.f; })->x;
-  } else if (s) {
-    start = s->x;
-  } else {
-    start = global.x;  // least penalised: a start near the feasible set
+  if (const Sample* s = best_start(ar, t.goal, t.bound)) consider(s->x);
+  if (!r.found) {
+    r.x = global.x;
+    return r;
   }
-  if (!stop.reached()) {
-    RefineOptions ro;
-    ro.stop = stop;
-    ro.max_iterations = opt.refine_iterations;
-    ro.feasibility_tolerance = 1e-10;
-    const NlpResult refined = ipopt_refine(prob, start, ro);
-    r.evaluations += refined.evaluations;
-    r.ipopt_status = refined.status;
-    r.cut_short |= refined.cut_short;
-    // Ipopt may end a hair outside a bound: clip to the box, then re-check.
-    std::vector<double> lo(n), hi(n), x = refined.x;
-    prob.bounds(lo.data(), hi.data());
-    for (int i = 0; i < n; ++i) x[i] = std::clamp(x[i], lo[i], hi[i]);
-    consider(x);
-  } else {
-    r.cut_short = true;
-  }
-  if (cands.empty()) return r;
-  const Cand& best = *std::min_element(cands.begin(), cands.end(),
-                                       [](const Cand& a, const Cand& b) { return a.f < b.f; });
-  const StanceValue& v = ev.evaluate(best.x.data(), t.branch, false);
-  r.found = true;
-  r.x = best.x;
+  const StanceValue& v = ev.evaluate(r.x.data(), t.branch, false);
   r.F = v.F_imp;
   r.w = v.w_ii;
   return r;
+}
+
+// Ipopt from the global stage's point; keeps the better feasible of start and result, so
+// refinement never makes a subproblem's answer worse.
+void refine_stage(StanceEvaluator& ev, const Task& t, double F_scale, double w_scale,
+                  const SolveOptions& opt, const StopCondition& stop, TaskResult& r) {
+  if (stop.reached()) {
+    r.cut_short = true;
+    return;
+  }
+  StanceSubproblem prob(ev, t.branch, t.goal, t.bound, F_scale, w_scale);
+  const int n = prob.dimension();
+  std::vector<double> g(prob.num_constraints());
+  RefineOptions ro;
+  ro.stop = stop;
+  ro.max_iterations = opt.refine_iterations;
+  ro.feasibility_tolerance = kFeasibility;
+  const NlpResult refined = ipopt_refine(prob, r.x, ro);
+  r.evaluations += refined.evaluations;
+  r.ipopt_status = refined.status;
+  r.cut_short |= refined.cut_short;
+  // Ipopt may end a hair outside a bound: clip to the box, then re-check.
+  std::vector<double> lo(n), hi(n), x = refined.x;
+  prob.bounds(lo.data(), hi.data());
+  for (int i = 0; i < n; ++i) x[i] = std::clamp(x[i], lo[i], hi[i]);
+  const double f_new = prob.evaluate(x.data(), g.data(), nullptr, nullptr);
+  const bool new_ok = *std::max_element(g.begin(), g.end()) <= kFeasibility;
+  double f_old = INFINITY;
+  if (r.found) {
+    f_old = prob.evaluate(r.x.data(), g.data(), nullptr, nullptr);
+    if (*std::max_element(g.begin(), g.end()) > kFeasibility) f_old = INFINITY;
+  }
+  r.evaluations += 2;
+  if (new_ok && f_new <= f_old) {
+    r.x = x;
+    r.found = true;
+  }
+  if (!r.found) return;
+  const StanceValue& v = ev.evaluate(r.x.data(), t.branch, false);
+  r.F = v.F_imp;
+  r.w = v.w_ii;
+}
+
+// All branches of a set of subproblems: the global stage on every (subproblem, branch),
+// then the refinement of each subproblem's best branch. Returns one result per subproblem.
+std::vector<TaskResult> run_subproblems(std::vector<Task> subproblems, int branches,
+                                        std::vector<StanceEvaluator>& evaluators,
+                                        const std::vector<Archive>& archives, double F_scale,
+                                        double w_scale, const SolveOptions& opt,
+                                        const StopCondition& stop, std::vector<Task>& chosen,
+                                        const std::function<void(int)>& report) {
+  const int ns = static_cast<int>(subproblems.size());
+  std::vector<TaskResult> global(static_cast<size_t>(ns) * branches);
+  detail::parallel_for(ns * branches, static_cast<int>(evaluators.size()), [&](int i, int thread) {
+    Task t = subproblems[i / branches];
+    t.branch = static_cast<unsigned>(i % branches);
+    global[i] = global_stage(evaluators[thread], t, archives[t.branch], F_scale, w_scale, opt, stop);
+  });
+  std::vector<TaskResult> out(ns);
+  chosen = subproblems;
+  for (int k = 0; k < ns; ++k) {
+    int best = -1;
+    long evaluations = 0;
+    for (int b = 0; b < branches; ++b) {
+      const TaskResult& r = global[k * branches + b];
+      evaluations += r.evaluations;
+      if (!r.found) continue;
+      if (best < 0) { best = b; continue; }
+      const TaskResult& c = global[k * branches + best];
+      if (subproblems[k].goal == Goal::max_F_imp ? r.F > c.F : r.w < c.w) best = b;
+    }
+    if (best < 0) best = 0;  // nothing feasible: refine branch 0 from DIRECT's point
+    out[k] = global[k * branches + best];
+    out[k].evaluations = evaluations;
+    chosen[k].branch = static_cast<unsigned>(best);
+    for (int b = 0; b < branches; ++b) {
+      const TaskResult& r = global[k * branches + b];
+      if (!r.nlopt_status.empty()) out[k].nlopt_statuses.push_back(r.nlopt_status);
+      out[k].cut_short |= r.cut_short;
+    }
+  }
+  detail::parallel_for(ns, static_cast<int>(evaluators.size()), [&](int k, int thread) {
+    refine_stage(evaluators[thread], chosen[k], F_scale, w_scale, opt, stop, out[k]);
+    report(thread);
+  });
+  return out;
 }
 
 }  // namespace
@@ -243,7 +304,7 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
   std::vector<StanceEvaluator> evaluators;
   for (int i = 0; i < threads; ++i) evaluators.emplace_back(space, std::nullopt);
 
-  int tasks_total = branches * (1 + 2 + std::max(0, opt.points - 2));
+  const int tasks_total = branches + 2 + std::max(0, opt.points - 2);
   std::atomic<int> tasks_done{0};
   auto report = [&](int thread) {
     ++tasks_done;
@@ -270,24 +331,20 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
 
   auto collect = [&](const TaskResult& r) {
     out.evaluations += r.evaluations;
-    if (!r.nlopt_status.empty()) ++out.nlopt_outcomes[r.nlopt_status];
+    for (const std::string& st : r.nlopt_statuses) ++out.nlopt_outcomes[st];
     if (!r.ipopt_status.empty()) ++out.ipopt_outcomes[r.ipopt_status];
     if (r.cut_short) out.status = SolveStatus::cut_short;
   };
 
   // ---- 2. anchors: best F_imp alone, least w_ii alone, on every branch ------------------
-  std::vector<Task> anchor_tasks;
-  for (int b = 0; b < branches; ++b) {
-    anchor_tasks.push_back({Goal::max_F_imp, static_cast<unsigned>(b), INFINITY, -1});
-    anchor_tasks.push_back({Goal::min_w_ii, static_cast<unsigned>(b), -INFINITY, -2});
-  }
-  std::vector<TaskResult> anchor_results(anchor_tasks.size());
-  detail::parallel_for(static_cast<int>(anchor_tasks.size()), threads, [&](int i, int thread) {
-    const Task& t = anchor_tasks[i];
-    anchor_results[i] = run_task(evaluators[thread], t, archives[t.branch], F_scale, w_scale,
-                                 opt, stop);
-    report(thread);
-  });
+  const std::function<void(int)> report_fn = report;
+  std::vector<Task> anchor_tasks = {{Goal::max_F_imp, 0u, INFINITY, -1},
+                                    {Goal::min_w_ii, 0u, -INFINITY, -2}};
+  std::vector<Task> anchor_chosen;
+  std::vector<TaskResult> anchor_results =
+      run_subproblems(anchor_tasks, branches, evaluators, archives, F_scale, w_scale, opt, stop,
+                      anchor_chosen, report_fn);
+  anchor_tasks = anchor_chosen;
 
   struct Found {
     TaskResult r;
@@ -336,17 +393,14 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
   if (w_hi > w_lo) {
     for (int k = 1; k <= levels; ++k) {
       const double eps = w_lo + (w_hi - w_lo) * k / (levels + 1);
-      for (int b = 0; b < branches; ++b)
-        eps_tasks.push_back({Goal::max_F_imp, static_cast<unsigned>(b), eps, k});
+      eps_tasks.push_back({Goal::max_F_imp, 0u, eps, k});
     }
   }
-  std::vector<TaskResult> eps_results(eps_tasks.size());
-  detail::parallel_for(static_cast<int>(eps_tasks.size()), threads, [&](int i, int thread) {
-    const Task& t = eps_tasks[i];
-    eps_results[i] = run_task(evaluators[thread], t, archives[t.branch], F_scale, w_scale, opt,
-                              stop);
-    report(thread);
-  });
+  std::vector<Task> eps_chosen;
+  std::vector<TaskResult> eps_results =
+      run_subproblems(eps_tasks, branches, evaluators, archives, F_scale, w_scale, opt, stop,
+                      eps_chosen, report_fn);
+  eps_tasks = eps_chosen;
   for (size_t i = 0; i < eps_tasks.size(); ++i) {
     collect(eps_results[i]);
     if (eps_results[i].found) found.push_back({eps_results[i], eps_tasks[i]});

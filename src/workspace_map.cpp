@@ -83,7 +83,54 @@ bool verified(const Model& model, Workspace& ws, const ParetoPoint& p) {
   return e.status == EvalStatus::ok && violations(model, e, p.q).empty();
 }
 
+// One cell: a lattice of starts on every branch (plus the neighbour's answers, which are
+// updated to this cell's), then SLSQP for each goal. `seed` fixes the redundant joints' draws.
+void solve_cell(StanceEvaluator& ev, Workspace& ws, const Model& model, const MapOptions& opt,
+                std::uint64_t seed, MapCell& cell, Answer& prev_F, Answer& prev_w,
+                long& evals) {
+  ev.set_fixed_contact(cell.p_WC);
+  const int n = ev.dimension();
+  std::vector<double> lo(n), hi(n), x(n);
+  ev.bounds(lo.data(), hi.data());
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Answer best_F, least_w;
+  for (int b = 0; b < ev.space().num_branches(); ++b) {
+    for (int i = 0; i < opt.phi_samples; ++i) {
+      for (int j = 0; j < opt.blade_samples; ++j) {
+        x[0] = lo[0] + (hi[0] - lo[0]) * (i + 0.5) / opt.phi_samples;
+        x[1] = opt.blade_samples == 1 ? 0.5 : lo[1] + (hi[1] - lo[1]) * j / (opt.blade_samples - 1);
+        for (int k = 2; k < n; ++k) x[k] = lo[k] + (hi[k] - lo[k]) * unit(rng);
+        offer(ev, x, static_cast<unsigned>(b), best_F, least_w, evals);
+      }
+    }
+  }
+  if (prev_F.found) offer(ev, prev_F.x, prev_F.branch, best_F, least_w, evals);
+  if (prev_w.found) offer(ev, prev_w.x, prev_w.branch, best_F, least_w, evals);
+  refine(ev, Goal::max_F_imp, best_F, evals);
+  refine(ev, Goal::min_w_ii, least_w, evals);
+  cell.computed = true;
+  prev_F = best_F;
+  prev_w = least_w;
+  if (!best_F.found) return;
+  cell.best_F_imp = to_point(ev, model, ws, best_F);
+  cell.least_w_ii = to_point(ev, model, ws, least_w);
+  cell.reachable = verified(model, ws, cell.best_F_imp) && verified(model, ws, cell.least_w_ii);
+}
+
 }  // namespace
+
+MapCell best_stances_at(const Model& model, const Eigen::Vector2d& p_WC, const MapOptions& opt) {
+  const StanceSpace space(model, opt.max_effective_mass);
+  StanceEvaluator ev(space, p_WC);
+  Workspace ws(model);
+  MapCell cell;
+  cell.p_WC = p_WC;
+  Answer prev_F, prev_w;
+  long evals = 0;
+  solve_cell(ev, ws, model, opt, 1, cell, prev_F, prev_w, evals);
+  return cell;
+}
 
 WorkspaceMap map_workspace(const Model& model, const MapOptions& opt) {
   using clock = std::chrono::steady_clock;
@@ -119,16 +166,10 @@ WorkspaceMap map_workspace(const Model& model, const MapOptions& opt) {
   }
   std::vector<long> evaluations(threads, 0);
   std::atomic<int> rows_done{0};
-  const int branches = space.num_branches();
 
   // A row per task, cells left to right, each warm-started from its left neighbour: the
   // result depends only on the row, so it is the same for any thread count.
   detail::parallel_for(map.ny, threads, [&](int iy, int thread) {
-    StanceEvaluator& ev = evaluators[thread];
-    Workspace& ws = workspaces[thread];
-    long& evals = evaluations[thread];
-    const int n = ev.dimension();
-    std::vector<double> lo(n), hi(n), x(n);
     Answer prev_F, prev_w;
     for (int ix = 0; ix < map.nx; ++ix) {
       MapCell& cell = map.cells[static_cast<size_t>(iy) * map.nx + ix];
@@ -137,32 +178,9 @@ WorkspaceMap map_workspace(const Model& model, const MapOptions& opt) {
       cell.p_WC = {coordinate(map.lower.x(), map.upper.x(), ix, map.nx),
                    coordinate(map.lower.y(), map.upper.y(), iy, map.ny)};
       if (stop.reached()) continue;
-      ev.set_fixed_contact(cell.p_WC);
-      ev.bounds(lo.data(), hi.data());
-      std::mt19937_64 rng(1000003u * static_cast<unsigned>(iy) + ix);
-      std::uniform_real_distribution<double> unit(0.0, 1.0);
-      Answer best_F, least_w;
-      for (int b = 0; b < branches; ++b) {
-        for (int i = 0; i < opt.phi_samples; ++i) {
-          for (int j = 0; j < opt.blade_samples; ++j) {
-            x[0] = lo[0] + (hi[0] - lo[0]) * (i + 0.5) / opt.phi_samples;
-            x[1] = opt.blade_samples == 1 ? 0.5 : lo[1] + (hi[1] - lo[1]) * j / (opt.blade_samples - 1);
-            for (int k = 2; k < n; ++k) x[k] = lo[k] + (hi[k] - lo[k]) * unit(rng);
-            offer(ev, x, static_cast<unsigned>(b), best_F, least_w, evals);
-          }
-        }
-      }
-      if (prev_F.found) offer(ev, prev_F.x, prev_F.branch, best_F, least_w, evals);
-      if (prev_w.found) offer(ev, prev_w.x, prev_w.branch, best_F, least_w, evals);
-      refine(ev, Goal::max_F_imp, best_F, evals);
-      refine(ev, Goal::min_w_ii, least_w, evals);
-      cell.computed = true;
-      prev_F = best_F;
-      prev_w = least_w;
-      if (!best_F.found) continue;
-      cell.best_F_imp = to_point(ev, model, ws, best_F);
-      cell.least_w_ii = to_point(ev, model, ws, least_w);
-      cell.reachable = verified(model, ws, cell.best_F_imp) && verified(model, ws, cell.least_w_ii);
+      solve_cell(evaluators[thread], workspaces[thread], model, opt,
+                 1000003u * static_cast<unsigned>(iy) + ix, cell, prev_F, prev_w,
+                 evaluations[thread]);
     }
     ++rows_done;
     if (thread == 0 && opt.progress) opt.progress(double(rows_done) / map.ny);

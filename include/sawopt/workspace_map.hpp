@@ -62,6 +62,12 @@ struct WorkspaceMap {
 /// Throws InputError for a one-link arm, or for a grid of fewer than 1 x 1 cells.
 WorkspaceMap map_workspace(const Model& model, const MapOptions& options);
 
+/// The best F_imp and least w_ii stances with the contact point held at p_WC (one map cell,
+/// computed as map_workspace computes each cell). For a planner's "best stance near here".
+/// The cell is not reachable when no feasible posture puts the contact point there
+/// (feasibility includes task.workspace, so a point outside it never is).
+MapCell best_stances_at(const Model& model, const Eigen::Vector2d& p_WC, const MapOptions& options);
+
 /// The `map` document of CONTRACT 5.
 nlohmann::json to_json(const Model& model, const WorkspaceMap& map);
 

@@ -48,6 +48,7 @@ void add_validate(CLI::App& app);  // validate.cpp
 void add_solve(CLI::App& app);
 void add_map(CLI::App& app);
 void add_plot(CLI::App& app);
+void add_compare(CLI::App& app);  // compare.cpp: two problems at the same contact points
 
 // ---- shared helpers (commands.cpp) ------------------------------------------------------
 /// Adds the `-o,--output OUT` option every JSON-writing command takes; `out` stays empty

@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
     // solve, map, plot: added by their own files; uncomment as each one lands.
     add_solve(app);
     add_map(app);
-    // add_plot(app);
+    add_plot(app);
+    add_compare(app);
 
     try {
       app.parse(argc, argv);  // runs the chosen subcommand's callback
