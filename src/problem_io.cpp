@@ -670,6 +670,8 @@ class Validator {
     }
     if (const json* p = field(v, ptr, "points", false)) integer(*p, child(ptr, "points"), 2);
     if (const json* t = field(v, ptr, "time_limit", false)) positive(*t, child(ptr, "time_limit"));
+    if (const json* m = field(v, ptr, "max_effective_mass", false))
+      positive(*m, child(ptr, "max_effective_mass"));
     if (const json* g = field(v, ptr, "grid", false)) {
       const std::string gp = child(ptr, "grid");
       if (!g->is_array() || g->size() != 2) {
@@ -679,7 +681,7 @@ class Validator {
         integer((*g)[1], child(gp, 1), 1);
       }
     }
-    unknown_keys(v, ptr, {"seed", "points", "time_limit", "grid"});
+    unknown_keys(v, ptr, {"seed", "points", "time_limit", "grid", "max_effective_mass"});
   }
 
  private:
@@ -815,6 +817,8 @@ Problem parse_problem(const nlohmann::json& doc, std::string_view source) {
     if (const auto x = s->find("seed"); x != s->end()) p.solver.seed = x->get<std::uint64_t>();
     if (const auto x = s->find("points"); x != s->end()) p.solver.points = x->get<int>();
     if (const auto x = s->find("time_limit"); x != s->end()) p.solver.time_limit = num(*x);
+    if (const auto x = s->find("max_effective_mass"); x != s->end())
+      p.solver.max_effective_mass = num(*x);
     if (const auto x = s->find("grid"); x != s->end()) {
       p.solver.grid = std::pair<int, int>((*x)[0].get<int>(), (*x)[1].get<int>());
     }
@@ -880,6 +884,7 @@ nlohmann::json to_json(const Problem& problem) {
   if (s.seed) solver["seed"] = *s.seed;
   if (s.points) solver["points"] = *s.points;
   if (s.time_limit) solver["time_limit"] = *s.time_limit;
+  if (s.max_effective_mass) solver["max_effective_mass"] = *s.max_effective_mass;
   if (s.grid) solver["grid"] = json::array({s.grid->first, s.grid->second});
   if (!solver.empty()) doc["solver"] = std::move(solver);
   return doc;

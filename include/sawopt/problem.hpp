@@ -88,6 +88,9 @@ struct SolverSpec {
   std::optional<int> points;            ///< Pareto points, >= 2
   std::optional<double> time_limit;     ///< s, > 0
   std::optional<std::pair<int, int>> grid;  ///< map grid NX NY, each >= 1
+  /// kg, > 0: the optimizer's bound on the effective mass (stance.hpp); default 10 x the
+  /// mechanism's total mass.
+  std::optional<double> max_effective_mass;
 };
 
 struct Problem {

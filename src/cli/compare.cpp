@@ -37,11 +37,13 @@ void run_compare(const CompareCli& o) {
   if (at.empty()) at = {0.5, -0.3, 0.5, -0.1};  // the paper's two heights (Fig. 8, 9)
   if (at.size() % 2 != 0) throw CLI::ValidationError("--at", "takes X Y pairs");
   nlohmann::json points = nlohmann::json::array();
-  const MapOptions opt;
+  MapOptions opt_a, opt_b;
+  opt_a.max_effective_mass = a.problem().solver.max_effective_mass;
+  opt_b.max_effective_mass = b.problem().solver.max_effective_mass;
   for (size_t i = 0; i + 1 < at.size(); i += 2) {
     const Eigen::Vector2d p(at[i], at[i + 1]);
-    const MapCell ca = best_stances_at(a, p, opt);
-    const MapCell cb = best_stances_at(b, p, opt);
+    const MapCell ca = best_stances_at(a, p, opt_a);
+    const MapCell cb = best_stances_at(b, p, opt_b);
     nlohmann::json j = {{"contact_point", {p.x(), p.y()}}, {"a", side(a, ca)}, {"b", side(b, cb)}};
     if (ca.reachable && cb.reachable) {
       const double scale = cb.best_F_imp.F_imp / ca.best_F_imp.F_imp;

@@ -34,6 +34,7 @@ void run_map(const MapCli& o) {
     opt.ny = model.problem().solver.grid->second;
   }
   opt.threads = o.threads;
+  opt.max_effective_mass = model.problem().solver.max_effective_mass;
   opt.time_limit = o.time_limit ? o.time_limit : model.problem().solver.time_limit;
   Progress progress("map", o.quiet);
   opt.progress = progress.callback();

@@ -31,6 +31,7 @@ void run_solve(const SolveCli& o) {
   opt.points = o.points.value_or(file.points.value_or(25));
   opt.time_limit = o.time_limit ? o.time_limit : file.time_limit;
   opt.threads = o.threads;
+  opt.max_effective_mass = file.max_effective_mass;
   Progress progress("solve", o.quiet);
   opt.progress = progress.callback();
   const ParetoSet set = solve(model, opt);
