@@ -9,8 +9,8 @@ build_dir="${SAWOPT_BUILD_DIR:-build}"
 bash scripts/build.sh >&2
 sawopt="$build_dir/sawopt"
 
-# The example: one line, easy to change (it becomes `solve` once the optimizer lands).
-example=("$sawopt" evaluate problems/paper-dual-arm.json --posture problems/postures/paper-dual-arm.json)
+# The main job: the Pareto set of the paper's dual-arm sawing problem.
+example=("$sawopt" solve problems/paper-dual-arm.json)
 
 echo "+ ${example[*]}" >&2
 "${example[@]}"
