@@ -1,0 +1,213 @@
+// sawopt plot posture PROBLEM --posture POSTURE [-o OUT.svg] [--samples K] [--impulse-scale X]
+// sawopt plot pareto PARETO.json [--problem PROBLEM] [-o OUT.svg]
+// sawopt plot map MAP.json [-o OUT.svg]
+// Figures as SVG (CONTRACT 4): the library draws them (sawopt/svg.hpp); this file loads,
+// calls and writes. SVG goes to OUT (written atomically) or to stdout.
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "commands.hpp"
+#include "sawopt/error.hpp"
+#include "sawopt/evaluation.hpp"
+#include "sawopt/model.hpp"
+#include "sawopt/posture.hpp"
+#include "sawopt/problem_io.hpp"
+#include "sawopt/report.hpp"
+#include "sawopt/svg.hpp"
+
+namespace sawopt::cli {
+namespace {
+
+// A `map` document at the default 1 cm grid is several megabytes, more than the limit of
+// read_json_file() (meant for hand-written inputs), so the optimizer's documents are read
+// here with a limit of their own.
+constexpr std::uintmax_t kMaxDocumentBytes = std::uintmax_t{512} << 20;
+
+nlohmann::json read_document(const std::string& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw InputError(file, "", "is a directory, not a file");
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(file.c_str(), "rb"), &std::fclose);
+  if (!f) throw InputError(file, "", std::string("cannot open: ") + std::strerror(errno));
+  std::string text;
+  char buffer[65536];
+  while (text.size() <= kMaxDocumentBytes) {
+    const std::size_t n = std::fread(buffer, 1, sizeof buffer, f.get());
+    text.append(buffer, n);
+    if (n < sizeof buffer) break;
+  }
+  if (std::ferror(f.get())) throw InputError(file, "", std::string("cannot read: ") + std::strerror(errno));
+  if (text.size() > kMaxDocumentBytes) {
+    throw InputError(file, "", "file is larger than the " + std::to_string(kMaxDocumentBytes) +
+                                   "-byte limit for a document to plot");
+  }
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    std::string what = e.what();
+    if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
+    throw InputError(file, "", "invalid JSON: " + what);
+  }
+}
+
+void emit_svg(const std::string& svg, const std::string& out) {
+  if (!out.empty() && out != "-") {
+    write_text_file_atomically(out, svg);
+    return;
+  }
+  errno = 0;
+  const bool written = std::fwrite(svg.data(), 1, svg.size(), stdout) == svg.size();
+  if (!written || std::fflush(stdout) != 0) {
+    const int err = errno;
+    throw InputError("<stdout>", "", std::string("cannot write: ") +
+                                         (err != 0 ? std::strerror(err) : "write failed"));
+  }
+}
+
+CLI::Option* add_svg_output(CLI::App& cmd, std::string& out) {
+  return cmd.add_option("-o,--output", out, "write the SVG to OUT instead of stdout (\"-\": stdout)")
+      ->option_text("OUT.svg")
+      ->check([](const std::string& path) {
+        return path.empty() ? std::string("the output path is empty") : std::string();
+      });
+}
+
+std::string scientific(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1e", v);
+  return buf;
+}
+
+struct PostureCli {
+  std::string problem, posture, output, title;
+  int samples = 72;
+  std::optional<double> impulse_per_metre;
+};
+
+void run_posture(const PostureCli& o) {
+  Problem problem = load_problem(o.problem);
+  const Posture posture = load_posture(o.posture, problem);
+  const Model model(std::move(problem));
+  Workspace ws(model);
+  const Evaluation& ev = evaluate(model, ws, posture.q, posture.blade);
+  if (ev.status == EvalStatus::not_closed) {
+    // As `evaluate`: bad input, one line per arm that misses the tool pose arm 0 sets.
+    const std::vector<double> residual = arm_closure_residuals(model, ev, posture.q);
+    std::vector<Diagnostic> lines;
+    int worst = 0;
+    for (int a = 0; a < model.num_arms(); ++a) {
+      worst = residual[a] > residual[worst] ? a : worst;
+      if (residual[a] > kClosureTolerance) {
+        lines.push_back({o.posture, "/joints",
+                         "posture does not close: arm " +
+                             nlohmann::json(model.problem().arms[a].name).dump() +
+                             " misses the tool by " + scientific(residual[a]) +
+                             " (tolerance 1e-06)"});
+      }
+    }
+    if (lines.empty()) {
+      lines.push_back({o.posture, "/joints",
+                       "posture does not close: arm " +
+                           nlohmann::json(model.problem().arms[worst].name).dump() +
+                           " misses the tool by " + scientific(residual[worst]) +
+                           " (tolerance 1e-06)"});
+    }
+    throw InputError(std::move(lines));
+  }
+  if (ev.status == EvalStatus::singular) {
+    throw Exit(kNoFeasiblePosture,
+               "sawopt: singular posture: " + o.posture +
+                   ": the loop constraints lose rank or the effective mass along the cutting "
+                   "direction is unbounded, so the impulse geometries are not finite");
+  }
+  PostureFigureOptions fig;
+  fig.samples = o.samples;
+  fig.impulse_per_metre = o.impulse_per_metre;
+  fig.title = o.title;
+  emit_svg(posture_svg(model, posture.q, posture.blade, fig), o.output);
+}
+
+struct ParetoCli {
+  std::string front, problem, output;
+};
+
+void run_pareto(const ParetoCli& o) {
+  const nlohmann::json doc = read_document(o.front);
+  std::optional<Model> model;
+  if (!o.problem.empty()) model.emplace(load_problem(o.problem));
+  emit_svg(pareto_svg(doc, model ? &*model : nullptr, o.front), o.output);
+}
+
+struct MapCli {
+  std::string map, output;
+};
+
+void run_map_plot(const MapCli& o) {
+  emit_svg(map_svg(read_document(o.map), o.map), o.output);
+}
+
+}  // namespace
+
+void add_plot(CLI::App& app) {
+  CLI::App* plot = app.add_subcommand(
+      "plot", "Figures as SVG: a posture with its impulse geometries, a Pareto front, a map.");
+  plot->require_subcommand(1);
+
+  {
+    auto o = std::make_shared<PostureCli>();
+    CLI::App* cmd = plot->add_subcommand(
+        "posture",
+        "The arms, the saw and the impulse geometries of one posture (paper Fig. 8, 9): the "
+        "normalized external impulse dashed at the contact point, each joint's internal "
+        "impulse solid at the joint, at one stated scale.");
+    cmd->add_option("PROBLEM", o->problem, "problem file (sawopt.problem)")->required();
+    cmd->add_option("--posture", o->posture,
+                    "posture file: {\"joints\": {ARM: [...]}, \"blade\": s}")
+        ->option_text("POSTURE")
+        ->required();
+    add_svg_output(*cmd, o->output);
+    cmd->add_option("--samples", o->samples, "directions sampled per impulse curve (default 72)")
+        ->option_text("K")
+        ->check(CLI::Range(8, 100000));
+    cmd->add_option("--impulse-scale", o->impulse_per_metre,
+                    "draw the impulse curves at 1 m = X N s per m/s (default: the largest "
+                    "curve spans about a quarter of the drawing); give the same X to compare "
+                    "figures")
+        ->option_text("X")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--title", o->title, "first line of the title (default: the problem's name)");
+    cmd->callback([o] { run_posture(*o); });
+  }
+  {
+    auto o = std::make_shared<ParetoCli>();
+    CLI::App* cmd = plot->add_subcommand(
+        "pareto",
+        "The Pareto front of a `solve` output: F_imp against w_ii, knee and anchors marked; "
+        "with --problem, drawings of postures along the front.");
+    cmd->add_option("PARETO", o->front, "a `sawopt solve` output (sawopt.pareto)")->required();
+    cmd->add_option("--problem", o->problem,
+                    "the problem file the front was solved for, to draw postures along it")
+        ->option_text("PROBLEM");
+    add_svg_output(*cmd, o->output);
+    cmd->callback([o] { run_pareto(*o); });
+  }
+  {
+    auto o = std::make_shared<MapCli>();
+    CLI::App* cmd = plot->add_subcommand(
+        "map",
+        "The workspace map of a `map` output: best F_imp and least w_ii over the grid, the "
+        "optimal sawing region outlined, unreachable cells hatched.");
+    cmd->add_option("MAP", o->map, "a `sawopt map` output (sawopt.map)")->required();
+    add_svg_output(*cmd, o->output);
+    cmd->callback([o] { run_map_plot(*o); });
+  }
+}
+
+}  // namespace sawopt::cli
