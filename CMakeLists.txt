@@ -65,3 +65,57 @@ endif()
 if(SAWOPT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# ---- examples and fuzzing -------------------------------------------------------------
+option(SAWOPT_BUILD_EXAMPLES "Build examples/ (and run them as tests)" ON)
+option(SAWOPT_FUZZ "Build the libFuzzer targets under fuzz/ (clang++ only)" OFF)
+if(SAWOPT_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(SAWOPT_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
+# ---- install and export ---------------------------------------------------------------
+# `cmake --install build --prefix P` puts the headers, the library, the `sawopt` command and
+# a CMake package under P, so that a planner does
+#   find_package(sawopt 0.1 REQUIRED)  target_link_libraries(planner PRIVATE sawopt::sawopt)
+# (tests/install/ is such a consumer, built and run by CTest).
+#
+# NLopt and Ipopt are PRIVATE dependencies, but the library is static by default, and a
+# static library's private dependencies still have to be linked into the final program:
+# CMake exports them as $<LINK_ONLY:...>. We keep the static default (one self-contained
+# archive, no run-time search path to get right in a planner) and have the package config
+# find them again (cmake/sawoptConfig.cmake.in). A build with -DBUILD_SHARED_LIBS=ON links
+# them into libsawopt.so instead, and its package config then skips them.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+get_target_property(SAWOPT_LIBRARY_TYPE sawopt TYPE)
+if(SAWOPT_LIBRARY_TYPE STREQUAL "STATIC_LIBRARY")
+  set(SAWOPT_CONFIG_STATIC ON)
+else()
+  set(SAWOPT_CONFIG_STATIC OFF)
+endif()
+# The installed command finds a shared libsawopt beside it; harmless for the static build.
+set_target_properties(sawopt_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+install(TARGETS sawopt sawopt_cli EXPORT sawoptTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/sawopt
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+
+set(SAWOPT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/sawopt)
+install(EXPORT sawoptTargets NAMESPACE sawopt:: FILE sawoptTargets.cmake
+        DESTINATION ${SAWOPT_CMAKE_DIR})
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/sawoptConfig.cmake.in
+                              ${PROJECT_BINARY_DIR}/sawoptConfig.cmake
+                              INSTALL_DESTINATION ${SAWOPT_CMAKE_DIR})
+# 0.x: a minor version may break the interface, so only the same major.minor is compatible.
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/sawoptConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/sawoptConfig.cmake ${PROJECT_BINARY_DIR}/sawoptConfigVersion.cmake
+        DESTINATION ${SAWOPT_CMAKE_DIR})

@@ -14,3 +14,16 @@ target_compile_definitions(sawopt_tests PRIVATE
   SAWOPT_CLI="$<TARGET_FILE:sawopt_cli>")
 add_dependencies(sawopt_tests sawopt_cli)
 doctest_discover_tests(sawopt_tests)
+
+# ---- the installed package (issue 5) ----------------------------------------------------
+# Installs this build tree into a scratch prefix and builds tests/install/ (and examples/)
+# against it with find_package(sawopt). Not in sanitizer builds: a consumer built without
+# the sanitizer flags cannot link an instrumented static library, and the plain build
+# covers the packaging.
+if(NOT SAWOPT_SANITIZE)
+  add_test(NAME install.consumer
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install-consumer -DCXX=${CMAKE_CXX_COMPILER}
+                   -DCONFIG=$<CONFIG> -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run.cmake)
+  set_tests_properties(install.consumer PROPERTIES TIMEOUT 900 LABELS install)
+endif()
