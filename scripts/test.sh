@@ -1,9 +1,53 @@
 #!/usr/bin/env bash
-# Set-up, build (scripts/build.sh), then the whole test suite under CTest.
-#   SAWOPT_BUILD_DIR  build directory (default: build)
+# Set-up, build (scripts/build.sh), then the whole test suite under CTest. Then, because
+# sawopt reads files written by people and runs inside planners for hours (issue 5):
+#   2. the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer (UB fails);
+#   3. the thread tests (`sawopt_tests -tc='threads*'`) under ThreadSanitizer;
+#   4. a bounded libFuzzer run of the loaders and evaluate (fuzz/run.sh, clang).
+# Each stage has its own build directory; a second run only rebuilds what changed.
+#   SAWOPT_BUILD_DIR  build directory (default: build; the others get -asan, -tsan, -fuzz)
+#   SAWOPT_JOBS       parallel build jobs (default: 2)
+#   SAWOPT_QUICK=1    stop after stage 1
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 build_dir="${SAWOPT_BUILD_DIR:-build}"
+jobs="${SAWOPT_JOBS:-2}"
+t0=$SECONDS
+stage() { echo "==== test.sh: $* ($((SECONDS - t0)) s so far)" >&2; }
+
+# clang and libFuzzer too, for stage 4 (build.sh's own set-up is then a no-op).
+if [ "${SAWOPT_QUICK:-0}" != 1 ]; then bash scripts/setup.sh --with-fuzz; fi
+
+stage "1/4 build and test ($build_dir)"
 bash scripts/build.sh
 ctest --test-dir "$build_dir" --output-on-failure
+if [ "${SAWOPT_QUICK:-0}" = 1 ]; then exit 0; fi
+
+# Sanitizer builds: -O1 -g and no NDEBUG, so that assertions (ours and Eigen's bounds
+# checks) are on as well; no benchmarks.
+sanitizer_build() {  # DIR SANITIZERS [extra cmake args...]
+  local dir="$1" sanitizers="$2"
+  shift 2
+  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+    -DSAWOPT_SANITIZE="$sanitizers" -DSAWOPT_BUILD_BENCH=OFF "$@" >/dev/null
+}
+
+stage "2/4 AddressSanitizer + UndefinedBehaviorSanitizer (${build_dir}-asan)"
+sanitizer_build "${build_dir}-asan" address,undefined -DCMAKE_CXX_FLAGS="-fno-sanitize-recover=undefined"
+cmake --build "${build_dir}-asan" -j"$jobs"
+ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1" \
+UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0" \
+  ctest --test-dir "${build_dir}-asan" --output-on-failure
+
+stage "3/4 ThreadSanitizer, threads* (${build_dir}-tsan)"
+sanitizer_build "${build_dir}-tsan" thread -DSAWOPT_BUILD_EXAMPLES=OFF
+cmake --build "${build_dir}-tsan" -j"$jobs" --target sawopt_tests
+TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/sanitizers/tsan.supp" \
+  "${build_dir}-tsan/tests/sawopt_tests" -tc='threads*'
+
+stage "4/4 fuzzing (${build_dir}-fuzz)"
+SAWOPT_FUZZ_BUILD_DIR="${build_dir}-fuzz" SAWOPT_JOBS="$jobs" bash fuzz/run.sh
+
+stage "all stages passed"
