@@ -1353,7 +1353,7 @@ std::string map_svg(const nlohmann::json& doc, std::string_view source) {
     if (std::abs(p.x() - expect.x()) > 0.25 * dx || std::abs(p.y() - expect.y()) > 0.25 * dy) {
       rd.fail(DocReader::child(ptr, "contact_point"),
               "is not grid point (" + std::to_string(i) + ", " + std::to_string(j) + ") at (" +
-                  sig(expect.x(), 4) + ", " + sig(expect.y(), 4) +
+                  short_sig(expect.x(), 4) + ", " + short_sig(expect.y(), 4) +
                   "); cells go row by row, index = j * nx + i");
     }
     c.reachable = rd.boolean(rd.member(jc, ptr, "reachable"), DocReader::child(ptr, "reachable"));
