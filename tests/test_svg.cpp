@@ -734,6 +734,15 @@ TEST_CASE("svg: sawopt plot, exit codes and files") {
   write_text(dir / "map.json", small_map(4, 3, {3}, {0, 1}).dump());
   CHECK(run("plot map " + shell_quote((dir / "map.json").string()) + " -o " + shell_quote(fig)) == 0);
   CHECK(xml_problem(read_text(fig)) == "");
+  // A map at the default 1 cm grid of the paper's workspace (31 x 81 cells, several
+  // megabytes with its postures) is larger than read_json_file()'s limit for hand-written
+  // inputs, and still plots.
+  json big = small_map(31, 81, {0, 1, 31}, {2000, 2001, 2031});
+  for (json& c : big["cells"]) c["padding"] = std::string(1800, 'x');
+  write_text(dir / "big.json", big.dump());
+  REQUIRE(fs::file_size(dir / "big.json") > sawopt::kMaxInputFileBytes);
+  CHECK(run("plot map " + shell_quote((dir / "big.json").string()) + " -o " + shell_quote(fig)) == 0);
+  CHECK(count(read_text(fig), "class=\"cell\"") == 2 * (31 * 81 - 3));
   // Bad documents: exit 2, the file and the JSON path named.
   write_text(dir / "bad.json", "{\"format\": \"sawopt.map\", \"version\": 1}");
   CHECK(run("plot map " + shell_quote((dir / "bad.json").string())) == 2);
