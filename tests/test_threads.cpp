@@ -5,7 +5,10 @@
 
 #include <doctest/doctest.h>
 
+#include <atomic>
 #include <bit>
+#include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -244,4 +247,40 @@ TEST_CASE("threads: two solves on one model at once equal the serial solves") {
   CHECK(parallel_a.ipopt_outcomes == serial_a.ipopt_outcomes);
   CHECK(parallel_a.nlopt_outcomes == serial_a.nlopt_outcomes);
   CHECK(parallel_b.ipopt_outcomes == serial_b.ipopt_outcomes);
+}
+
+TEST_CASE("threads: a cancel flag set from another thread stops solve; progress stays on the caller") {
+  const Model model = bundled("paper-dual-arm");
+  sawopt::SolveOptions o = small_solve(5);
+  o.points = 40;  // far more work than the test waits for
+  o.archive_samples = 4000;
+  o.global_evaluations = 600;
+  std::atomic<bool> cancel{false};
+  o.cancel = &cancel;
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<int> calls{0}, foreign{0};
+  double last = -1;
+  bool monotone = true;
+  o.progress = [&](double f) {
+    ++calls;
+    if (std::this_thread::get_id() != caller) ++foreign;
+    monotone = monotone && f >= last && f >= 0 && f <= 1;
+    last = f;
+  };
+  std::thread canceller([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    cancel = true;
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  const sawopt::ParetoSet set = sawopt::solve(model, o);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  canceller.join();
+  CHECK(set.status != sawopt::SolveStatus::ok);  // cut short (or nothing found in time)
+  CHECK(seconds < 60);
+  CHECK(foreign == 0);
+  CHECK(monotone);
+  for (const sawopt::ParetoPoint& p : set.points) {
+    CHECK(std::isfinite(p.F_imp));
+    CHECK(std::isfinite(p.w_ii));
+  }
 }
