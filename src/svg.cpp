@@ -1046,8 +1046,10 @@ std::string pareto_svg(const nlohmann::json& doc, const Model* model, std::strin
     Fmin = std::min(Fmin, p.F), Fmax = std::max(Fmax, p.F);
     wmin = std::min(wmin, p.w), wmax = std::max(wmax, p.w);
   }
-  const auto [x0, x1] = padded_range(Fmin, Fmax);
-  const auto [y0, y1] = padded_range(wmin, wmax);
+  // Plain variables, not structured bindings: clang 14 (the fuzz build) cannot capture a
+  // structured binding in a lambda.
+  const std::pair<double, double> x_range = padded_range(Fmin, Fmax), y_range = padded_range(wmin, wmax);
+  const double x0 = x_range.first, x1 = x_range.second, y0 = y_range.first, y1 = y_range.second;
   const auto X = [&](double F) { return left + (F - x0) / (x1 - x0) * chart_w; };
   const auto Y = [&](double w) { return top + (y1 - w) / (y1 - y0) * chart_h; };
 
