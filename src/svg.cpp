@@ -1,6 +1,7 @@
 #include "sawopt/svg.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -1534,6 +1535,32 @@ void write_text_file_atomically(const std::filesystem::path& out, std::string_vi
     throw InputError(name, "", std::string("cannot write: ") + std::strerror(err));
   };
   if (out.empty() || !out.has_filename()) fail(EISDIR);
+  const auto write_all = [](int fd, std::string_view t) {
+    const char* p = t.data();
+    std::size_t left = t.size();
+    while (left > 0) {
+      const ssize_t n = ::write(fd, p, left);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        return errno;
+      }
+      p += n;
+      left -= static_cast<std::size_t>(n);
+    }
+    return 0;
+  };
+  // A device, a FIFO or a socket (/dev/null, /dev/stdout, a pipe) is written in place: a
+  // rename would put a regular file where the device was (as root, a new /dev/null).
+  struct stat st;
+  if (::stat(out.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode)) {
+    const int fd = ::open(out.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) fail(errno);
+    const int err = write_all(fd, text);
+    const int closed = ::close(fd);
+    if (err != 0) fail(err);
+    if (closed != 0) fail(errno);
+    return;
+  }
   // As write_json_file(): the temporary sits beside `out` so that the rename is atomic;
   // O_EXCL keeps two writers from sharing one.
   static std::atomic<unsigned> counter{0};
@@ -1557,17 +1584,7 @@ void write_text_file_atomically(const std::filesystem::path& out, std::string_vi
     ::unlink(tmp.c_str());
     fail(err);
   };
-  const char* p = text.data();
-  std::size_t left = text.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      abandon(errno);
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
-  }
+  if (const int err = write_all(fd, text); err != 0) abandon(err);
   if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) abandon(errno);
   const int closed = ::close(fd);
   fd = -1;

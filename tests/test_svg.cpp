@@ -700,6 +700,19 @@ TEST_CASE("svg: write_text_file_atomically writes the whole file or nothing") {
         std::string::npos);
 }
 
+TEST_CASE("svg: write_text_file_atomically writes into a FIFO, never replacing it") {
+  // A rename over a device or a FIFO would leave a regular file in its place (as root, over
+  // /dev/null); a FIFO shows that safely.
+  const fs::path dir = temp_dir();
+  const fs::path fifo = dir / "pipe", got = dir / "got";
+  REQUIRE(shell("mkfifo " + shell_quote(fifo.string())) == 0);
+  REQUIRE(shell("cat " + shell_quote(fifo.string()) + " >" + shell_quote(got.string()) + " &") == 0);
+  sawopt::write_text_file_atomically(fifo, "through the pipe\n");  // blocks until cat reads
+  for (int i = 0; i < 200 && read_text(got) != "through the pipe\n"; ++i) ::usleep(10000);
+  CHECK(read_text(got) == "through the pipe\n");
+  CHECK(fs::is_fifo(fifo));
+}
+
 TEST_CASE("svg: sawopt plot, exit codes and files") {
   const fs::path dir = temp_dir();
   const auto run = [&](const std::string& args) {
