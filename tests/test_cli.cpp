@@ -141,7 +141,8 @@ bool near(double a, double b, double rel = 1e-9, double scale = 0) {
   return std::abs(a - b) <= rel * s;
 }
 
-// The bundled problems with their postures; empty when problems/ is not there yet.
+// The bundled problems (the files of problems/ whose "format" is "sawopt.problem", so not
+// e.g. a JSON Schema beside them) with their postures; empty when there are none yet.
 struct Bundled {
   fs::path problem, posture;  // relative to the source directory
 };
@@ -151,6 +152,9 @@ std::vector<Bundled> bundled_problems() {
   if (!fs::is_directory(dir)) return out;
   for (const auto& e : fs::directory_iterator(dir)) {
     if (e.is_regular_file() && e.path().extension() == ".json") {
+      const json doc = json::parse(read_text(e.path()), nullptr, /*allow_exceptions=*/false);
+      // A file that does not parse stays in, so that its failure shows.
+      if (doc.is_object() && doc.value("format", json()) != "sawopt.problem") continue;
       const fs::path name = e.path().filename();
       out.push_back({fs::path("problems") / name, fs::path("problems") / "postures" / name});
     }
