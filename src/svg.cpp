@@ -1431,6 +1431,10 @@ std::string map_svg(const nlohmann::json& doc, std::string_view source) {
   for (std::size_t k = 0; k < ncells; ++k) in_region[k] = cells[k].optimal;
   const auto loops = region_outline(static_cast<int>(nx), static_cast<int>(ny), in_region);
 
+  // The outline thins on a fine grid, so that it never hides a cell.
+  const double cell_px = std::min(dx, dy) * ppm;
+  const double outline_px = std::clamp(0.3 * cell_px, 1.2, 2.5);
+  const double casing_px = std::clamp(0.3 * cell_px, 1.2, 3.0);
   const auto panel = [&](int which) {
     const bool is_F = which == 0;
     Frame f;
@@ -1475,9 +1479,9 @@ std::string map_svg(const nlohmann::json& doc, std::string_view source) {
       }
       const std::string d = path_d(px, true);
       svg.path(d, {{"class", "optimal-region-casing"}, {"fill", "none"}, {"stroke", kInk},
-                   {"stroke-width", "5.5"}, {"stroke-linejoin", "round"}});
+                   {"stroke-width", num(outline_px + casing_px)}, {"stroke-linejoin", "round"}});
       svg.path(d, {{"class", "optimal-region"}, {"fill", "none"}, {"stroke", "#ffffff"},
-                   {"stroke-width", "2.5"}, {"stroke-linejoin", "round"}});
+                   {"stroke-width", num(outline_px)}, {"stroke-linejoin", "round"}});
     }
     // Colour bar.
     const double bx = f.left + panel_w + bar_gap;
