@@ -1,6 +1,7 @@
 #include "sawopt/report.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -168,21 +169,64 @@ std::string dump_json(const json& doc) {
 }
 
 void write_json_file(const std::filesystem::path& out, const json& doc) {
-  const std::string text = dump_json(doc);  // throws before anything touches the disk
+  write_file_atomically(out, dump_json(doc));  // dump_json throws before the disk is touched
+}
+
+namespace {
+
+// 0, or the errno of the write that failed.
+int write_all(int fd, std::string_view text) {
+  const char* p = text.data();
+  std::size_t left = text.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return errno;
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void write_file_atomically(const std::filesystem::path& out, std::string_view text) {
+  namespace fs = std::filesystem;
   const std::string name = out.string();
   const auto fail = [&](int err) { throw InputError(name, "", "cannot write: " + os_message(err)); };
   if (out.empty() || !out.has_filename()) fail(EISDIR);
 
-  // The temporary sits beside `out` so that the rename stays within one file system and is
-  // atomic. O_EXCL keeps two writers (threads or processes) from sharing a temporary.
+  // A rename replaces a symbolic link itself; replace the file it names instead.
+  fs::path target = out;
+  std::error_code ec;
+  if (fs::is_symlink(fs::symlink_status(out, ec))) {
+    if (fs::path resolved = fs::canonical(out, ec); !ec) target = std::move(resolved);
+  }
+  // A device, a FIFO or a socket (/dev/null, /dev/stdout, a pipe) is written in place: a
+  // rename would put a regular file where the device was (as root, a new /dev/null).
+  struct stat st;
+  if (::stat(target.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode)) {
+    const int fd = ::open(target.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) fail(errno);
+    const int err = write_all(fd, text);
+    const int closed = ::close(fd);
+    if (err != 0) fail(err);
+    if (closed != 0) fail(errno);
+    return;
+  }
+
+  // The temporary sits beside the target so that the rename stays within one file system
+  // and is atomic. O_EXCL keeps two writers (threads or processes) from sharing a temporary.
   static std::atomic<unsigned> counter{0};
-  const std::filesystem::path dir = out.parent_path();
-  std::filesystem::path tmp;
+  const fs::path dir = target.parent_path();
+  fs::path tmp;
   int fd = -1;
   for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
     // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on "." + std::string.
     std::string tmp_name(1, '.');
-    tmp_name += out.filename().string();
+    tmp_name += target.filename().string();
     tmp_name += ".tmp.";
     tmp_name += std::to_string(::getpid());
     tmp_name += '.';
@@ -198,23 +242,13 @@ void write_json_file(const std::filesystem::path& out, const json& doc) {
     ::unlink(tmp.c_str());
     fail(err);
   };
-  const char* p = text.data();
-  std::size_t left = text.size();
-  while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      abandon(errno);
-    }
-    p += n;
-    left -= static_cast<std::size_t>(n);
-  }
+  if (const int err = write_all(fd, text); err != 0) abandon(err);
   // fsync before the rename: otherwise a crash could leave `out` renamed but empty.
   if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) abandon(errno);
   const int closed = ::close(fd);
   fd = -1;
   if (closed != 0) abandon(errno);
-  if (::rename(tmp.c_str(), out.c_str()) != 0) abandon(errno);
+  if (::rename(tmp.c_str(), target.c_str()) != 0) abandon(errno);
 }
 
 }  // namespace sawopt

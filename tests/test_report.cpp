@@ -4,6 +4,8 @@
 
 #include <doctest/doctest.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -150,4 +152,37 @@ TEST_CASE("report: per-arm closure residuals, and to_json's preconditions") {
   CHECK(r[1] > sawopt::kClosureTolerance);
   CHECK(std::abs(r[1] - off.closure_residual) <= 1e-12);
   CHECK_THROWS_AS(sawopt::to_json(model, off, bad, s), std::logic_error);
+}
+
+TEST_CASE("report: a symbolic link is followed and a FIFO is written in place, never replaced") {
+  const fs::path dir = fresh_dir("special");
+  const json doc = {{"a", 1.5}};
+  const std::string text = doc.dump(2) + "\n";
+
+  // A link to a file: the file gets the document, the link stays a link.
+  { std::ofstream(dir / "real.json") << "old"; }
+  fs::create_symlink("real.json", dir / "link.json");
+  sawopt::write_json_file(dir / "link.json", doc);
+  CHECK(fs::is_symlink(dir / "link.json"));
+  CHECK(read_text(dir / "real.json") == text);
+
+  // A FIFO (like /dev/null or a pipe, not a regular file): written through, still a FIFO.
+  // The reader is opened non-blocking first, so nothing waits and a wrong rename shows as
+  // an empty read instead of a hang.
+  const fs::path fifo = dir / "fifo";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  const int reader = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+  REQUIRE(reader >= 0);
+  sawopt::write_json_file(fifo, doc);
+  char buf[256];
+  const ssize_t n = ::read(reader, buf, sizeof buf);
+  ::close(reader);
+  CHECK(fs::is_fifo(fifo));
+  REQUIRE(n > 0);
+  CHECK(std::string(buf, static_cast<std::size_t>(n)) == text);
+
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++entries;
+  CHECK(entries == 3);  // real.json, link.json, fifo: no temporary left
+  fs::remove_all(dir);
 }

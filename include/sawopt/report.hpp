@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -49,11 +50,16 @@ void require_finite(const nlohmann::json& doc);
 /// `doc` as written to a file or stdout: require_finite(), then dump(2) and a newline.
 std::string dump_json(const nlohmann::json& doc);
 
-/// Writes dump_json(doc) to `out` atomically: a temporary file in the same directory,
-/// then a rename over `out`, so `out` is either untouched or complete, never half-written.
-/// On failure the temporary is removed and InputError is thrown naming the path, e.g.
-/// "out.json: cannot write: Permission denied". A non-finite number throws
+/// Writes dump_json(doc) to `out` with write_file_atomically(). A non-finite number throws
 /// std::logic_error before anything is created.
 void write_json_file(const std::filesystem::path& out, const nlohmann::json& doc);
+
+/// Writes `text` to `out` atomically: a temporary file in the same directory, fsync, then a
+/// rename over `out`, so `out` is either untouched or complete, never half-written. A
+/// symbolic link is followed (the file it names is replaced, the link stays). An `out` that
+/// exists and is neither a regular file nor a directory (/dev/null, a FIFO) is written in
+/// place, never replaced. On failure the temporary is removed and InputError is thrown
+/// naming the path as given, e.g. "out.json: cannot write: Permission denied".
+void write_file_atomically(const std::filesystem::path& out, std::string_view text);
 
 }  // namespace sawopt
