@@ -75,7 +75,7 @@ class Watchdog {
 std::function<void(double)> progress_printer(const char* what) {
   auto next = std::make_shared<double>(0.25);
   return [what, next](double f) {
-    if (f + 1e-12 < *next && f < 1.0) return;
+    if (f + 1e-12 < *next) return;  // also skips a repeated 100 %
     std::printf("  %s: %3.0f %% done\n", what, 100 * f);
     std::fflush(stdout);
     while (*next <= f) *next += 0.25;

@@ -184,7 +184,10 @@ std::vector<std::string> args_of(const json& c) {
 void generate(const json& c) {
   const std::string what = c.value("generate", "");
   if (what.empty()) return;
-  const fs::path target = scratch() / c.at(what == "output-directory" ? "output" : "file").get<std::string>();
+  const char* key = what == "output-directory"          ? "output"
+                    : c.value("blame", "file") == "posture" ? "posture"
+                                                            : "file";
+  const fs::path target = scratch() / c.at(key).get<std::string>();
   if (what == "missing") {
     fs::remove_all(target);
   } else if (what == "directory" || what == "output-directory") {
