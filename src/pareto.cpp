@@ -304,7 +304,7 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
   std::vector<StanceEvaluator> evaluators;
   for (int i = 0; i < threads; ++i) evaluators.emplace_back(space, std::nullopt);
 
-  const int tasks_total = branches + 2 + std::max(0, opt.points - 2);
+  const int tasks_total = branches + 4 + std::max(0, opt.points - 2);
   std::atomic<int> tasks_done{0};
   auto report = [&](int thread) {
     ++tasks_done;
@@ -396,6 +396,11 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
       eps_tasks.push_back({Goal::max_F_imp, 0u, eps, k});
     }
   }
+  // Lexicographic anchors: the best F_imp at the least w_ii, and the least w_ii at the best
+  // F_imp (many stances may share one anchor value: e.g. w_ii = 0 for one arm hit at the
+  // saw's centre of percussion about the wrist). The filter then drops the weaker anchor.
+  eps_tasks.push_back({Goal::max_F_imp, 0u, w_lo + std::max(1e-9 * std::abs(w_lo), 1e-12), -3});
+  eps_tasks.push_back({Goal::min_w_ii, 0u, F_anchor->r.F * (1 - 1e-9), -4});
   std::vector<Task> eps_chosen;
   std::vector<TaskResult> eps_results =
       run_subproblems(eps_tasks, branches, evaluators, archives, F_scale, w_scale, opt, stop,
@@ -436,6 +441,8 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
     p.branch = f.t.branch;
     p.origin = f.t.level == -1   ? "anchor F_imp"
                : f.t.level == -2 ? "anchor w_ii"
+               : f.t.level == -3 ? "anchor w_ii, then best F_imp"
+               : f.t.level == -4 ? "anchor F_imp, then least w_ii"
                                  : "eps " + std::to_string(f.t.level);
     objectives.emplace_back(p.F_imp, p.w_ii);
     candidates.push_back(std::move(p));

@@ -105,10 +105,17 @@ void solve_cell(StanceEvaluator& ev, Workspace& ws, const Model& model, const Ma
       }
     }
   }
-  if (prev_F.found) offer(ev, prev_F.x, prev_F.branch, best_F, least_w, evals);
-  if (prev_w.found) offer(ev, prev_w.x, prev_w.branch, best_F, least_w, evals);
+  // The left neighbour's answers are refined separately from the lattice's best: a
+  // neighbour's start can look better here and still lead SLSQP into a worse optimum.
+  Answer near_F, near_w;
+  if (prev_F.found) offer(ev, prev_F.x, prev_F.branch, near_F, near_w, evals);
+  if (prev_w.found) offer(ev, prev_w.x, prev_w.branch, near_F, near_w, evals);
   refine(ev, Goal::max_F_imp, best_F, evals);
   refine(ev, Goal::min_w_ii, least_w, evals);
+  refine(ev, Goal::max_F_imp, near_F, evals);
+  refine(ev, Goal::min_w_ii, near_w, evals);
+  if (near_F.found && (!best_F.found || near_F.F > best_F.F)) best_F = near_F;
+  if (near_w.found && (!least_w.found || near_w.w < least_w.w)) least_w = near_w;
   cell.computed = true;
   prev_F = best_F;
   prev_w = least_w;
