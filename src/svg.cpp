@@ -1,5 +1,7 @@
 #include "sawopt/svg.hpp"
 
+#include "sawopt/report.hpp"
+
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -1534,66 +1536,7 @@ std::string map_svg(const nlohmann::json& doc, std::string_view source) {
 // ---- files ----------------------------------------------------------------------------
 
 void write_text_file_atomically(const std::filesystem::path& out, std::string_view text) {
-  const std::string name = out.string();
-  const auto fail = [&](int err) {
-    throw InputError(name, "", std::string("cannot write: ") + std::strerror(err));
-  };
-  if (out.empty() || !out.has_filename()) fail(EISDIR);
-  const auto write_all = [](int fd, std::string_view t) {
-    const char* p = t.data();
-    std::size_t left = t.size();
-    while (left > 0) {
-      const ssize_t n = ::write(fd, p, left);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        return errno;
-      }
-      p += n;
-      left -= static_cast<std::size_t>(n);
-    }
-    return 0;
-  };
-  // A device, a FIFO or a socket (/dev/null, /dev/stdout, a pipe) is written in place: a
-  // rename would put a regular file where the device was (as root, a new /dev/null).
-  struct stat st;
-  if (::stat(out.c_str(), &st) == 0 && !S_ISREG(st.st_mode) && !S_ISDIR(st.st_mode)) {
-    const int fd = ::open(out.c_str(), O_WRONLY | O_CLOEXEC);
-    if (fd < 0) fail(errno);
-    const int err = write_all(fd, text);
-    const int closed = ::close(fd);
-    if (err != 0) fail(err);
-    if (closed != 0) fail(errno);
-    return;
-  }
-  // As write_json_file(): the temporary sits beside `out` so that the rename is atomic;
-  // O_EXCL keeps two writers from sharing one.
-  static std::atomic<unsigned> counter{0};
-  const std::filesystem::path dir = out.parent_path();
-  std::filesystem::path tmp;
-  int fd = -1;
-  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    std::string tmp_name(1, '.');
-    tmp_name += out.filename().string();
-    tmp_name += ".tmp.";
-    tmp_name += std::to_string(::getpid());
-    tmp_name += '.';
-    tmp_name += std::to_string(counter.fetch_add(1));
-    tmp = dir / tmp_name;
-    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) fail(errno);
-  }
-  if (fd < 0) fail(EEXIST);
-  const auto abandon = [&](int err) {
-    if (fd >= 0) ::close(fd);
-    ::unlink(tmp.c_str());
-    fail(err);
-  };
-  if (const int err = write_all(fd, text); err != 0) abandon(err);
-  if (::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) abandon(errno);
-  const int closed = ::close(fd);
-  fd = -1;
-  if (closed != 0) abandon(errno);
-  if (::rename(tmp.c_str(), out.c_str()) != 0) abandon(errno);
+  write_file_atomically(out, text);  // report.hpp: the one atomic writer of the library
 }
 
 }  // namespace sawopt
