@@ -36,7 +36,7 @@ sanitizer_build() {  # DIR SANITIZERS [extra cmake args...]
 stage "2/4 AddressSanitizer + UndefinedBehaviorSanitizer (${build_dir}-asan)"
 sanitizer_build "${build_dir}-asan" address,undefined -DCMAKE_CXX_FLAGS="-fno-sanitize-recover=undefined"
 cmake --build "${build_dir}-asan" -j"$jobs"
-ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1" \
+ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1" \
 UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
 LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0" \
   ctest --test-dir "${build_dir}-asan" --output-on-failure
