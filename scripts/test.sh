@@ -2,7 +2,8 @@
 # Set-up, build (scripts/build.sh), then the whole test suite under CTest. Then, because
 # sawopt reads files written by people and runs inside planners for hours (issue 5):
 #   2. the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer (UB fails);
-#   3. the thread tests (`sawopt_tests -tc='threads*'`) under ThreadSanitizer;
+#   3. the thread tests (`sawopt_tests -tc='threads*'`, and the NLP solvers in two threads)
+#      under ThreadSanitizer;
 #   4. a bounded libFuzzer run of the loaders and evaluate (fuzz/run.sh, clang).
 # Each stage has its own build directory; a second run only rebuilds what changed.
 #   SAWOPT_BUILD_DIR  build directory (default: build; the others get -asan, -tsan, -fuzz)
@@ -45,7 +46,7 @@ stage "3/4 ThreadSanitizer, threads* (${build_dir}-tsan)"
 sanitizer_build "${build_dir}-tsan" thread -DSAWOPT_BUILD_EXAMPLES=OFF
 cmake --build "${build_dir}-tsan" -j"$jobs" --target sawopt_tests
 TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/sanitizers/tsan.supp" \
-  "${build_dir}-tsan/tests/sawopt_tests" -tc='threads*'
+  "${build_dir}-tsan/tests/sawopt_tests" -tc='threads*,nlp: solves in two threads*'
 
 stage "4/4 fuzzing (${build_dir}-fuzz)"
 SAWOPT_FUZZ_BUILD_DIR="${build_dir}-fuzz" SAWOPT_JOBS="$jobs" bash fuzz/run.sh
