@@ -87,7 +87,8 @@ endif()
 # CMake exports them as $<LINK_ONLY:...>. We keep the static default (one self-contained
 # archive, no run-time search path to get right in a planner) and have the package config
 # find them again (cmake/sawoptConfig.cmake.in). A build with -DBUILD_SHARED_LIBS=ON links
-# them into libsawopt.so instead, and its package config then skips them.
+# them into libsawopt.so instead, and its package config then skips them (that variant is
+# not exercised by the tests; install.consumer covers the static default).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
