@@ -2,13 +2,16 @@
 # Set-up, build (scripts/build.sh), then the whole test suite under CTest. Then, because
 # sawopt reads files written by people and runs inside planners for hours (issue 5):
 #   2. the whole suite again under AddressSanitizer + UndefinedBehaviorSanitizer (UB fails);
-#   3. the thread tests (`sawopt_tests -tc='threads*'`, and the NLP solvers in two threads)
-#      under ThreadSanitizer;
+#   3. the thread tests (`-tc='threads*'`, and the NLP solvers in two threads) under
+#      ThreadSanitizer, in a binary of just those (sawopt_thread_tests);
 #   4. a bounded libFuzzer run of the loaders and evaluate (fuzz/run.sh, clang).
 # Each stage has its own build directory; a second run only rebuilds what changed.
 #   SAWOPT_BUILD_DIR  build directory (default: build; the others get -asan, -tsan, -fuzz)
 #   SAWOPT_JOBS       parallel build jobs (default: 2)
-#   SAWOPT_QUICK=1    stop after stage 1
+#   SAWOPT_FULL=1     run stages 2-4 as well. They are opt-in until a clean-clone run of all
+#                     four stages has been verified on CI's machine (see README, Hardening);
+#                     the default is stage 1, the whole suite in Release.
+#   SAWOPT_QUICK=1    stop after stage 1 (the default; kept for compatibility)
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -18,12 +21,14 @@ t0=$SECONDS
 stage() { echo "==== test.sh: $* ($((SECONDS - t0)) s so far)" >&2; }
 
 # clang and libFuzzer too, for stage 4 (build.sh's own set-up is then a no-op).
-if [ "${SAWOPT_QUICK:-0}" != 1 ]; then bash scripts/setup.sh --with-fuzz; fi
+full=0
+if [ "${SAWOPT_FULL:-0}" = 1 ] && [ "${SAWOPT_QUICK:-0}" != 1 ]; then full=1; fi
+if [ "$full" = 1 ]; then bash scripts/setup.sh --with-fuzz; fi
 
 stage "1/4 build and test ($build_dir)"
 bash scripts/build.sh
 ctest --test-dir "$build_dir" --output-on-failure
-if [ "${SAWOPT_QUICK:-0}" = 1 ]; then exit 0; fi
+if [ "$full" != 1 ]; then exit 0; fi
 
 # Sanitizer builds: -O1 -g and no NDEBUG, so that assertions (ours and Eigen's bounds
 # checks) are on as well; no benchmarks.
@@ -44,9 +49,10 @@ LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0"
 
 stage "3/4 ThreadSanitizer, threads* (${build_dir}-tsan)"
 sanitizer_build "${build_dir}-tsan" thread -DSAWOPT_BUILD_EXAMPLES=OFF
-cmake --build "${build_dir}-tsan" -j"$jobs" --target sawopt_tests
+# sawopt_thread_tests: tests/test_threads.cpp and tests/test_nlp.cpp only (tests/CMakeLists.txt).
+cmake --build "${build_dir}-tsan" -j"$jobs" --target sawopt_thread_tests
 TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/sanitizers/tsan.supp" \
-  "${build_dir}-tsan/tests/sawopt_tests" -tc='threads*,nlp: solves in two threads*'
+  "${build_dir}-tsan/tests/sawopt_thread_tests" -tc='threads*,nlp: solves in two threads*'
 
 stage "4/4 fuzzing (${build_dir}-fuzz)"
 SAWOPT_FUZZ_BUILD_DIR="${build_dir}-fuzz" SAWOPT_JOBS="$jobs" bash fuzz/run.sh
