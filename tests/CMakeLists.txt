@@ -27,3 +27,11 @@ if(NOT SAWOPT_SANITIZE)
                    -DCONFIG=$<CONFIG> -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run.cmake)
   set_tests_properties(install.consumer PROPERTIES TIMEOUT 900 LABELS install)
 endif()
+
+# ---- the ThreadSanitizer stage of scripts/test.sh (issue 5) ------------------------------
+# Only the thread tests and the NLP solvers run under TSan, so that build compiles these
+# three files rather than the whole suite. Not part of `all`.
+add_executable(sawopt_thread_tests EXCLUDE_FROM_ALL main.cpp test_threads.cpp test_nlp.cpp)
+target_link_libraries(sawopt_thread_tests PRIVATE sawopt doctest::doctest)
+target_include_directories(sawopt_thread_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(sawopt_thread_tests PRIVATE SAWOPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
