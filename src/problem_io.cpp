@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <initializer_list>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -799,7 +800,12 @@ Problem parse_problem(const nlohmann::json& doc, std::string_view source) {
   p.tool.blade.p_T_to = vec(t.at("blade").at("to"));
 
   const json& task = doc.at("task");
-  p.task.n_W = vec(task.at("direction")).normalized();
+  // Normalised, except when it is a unit vector already (to round-off): normalising twice
+  // can move the last bit, and a problem written back by to_json must read back the same.
+  const Eigen::Vector2d direction = vec(task.at("direction"));
+  p.task.n_W = std::abs(direction.squaredNorm() - 1.0) <= 16 * std::numeric_limits<double>::epsilon()
+                   ? direction
+                   : direction.normalized();
   p.task.speed = num(task.at("speed"));
   p.task.restitution = number_or(task, "restitution", 0);
   if (const auto c = task.find("chip"); c != task.end() && !c->is_null()) {
