@@ -131,6 +131,7 @@ nlohmann::json to_json(const Model& model, const WorkspaceMap& map) {
           {"cut_short", map.cut_short},
           {"solver",
            {{"starts", "lattice of tool angle x blade per elbow branch, random redundant joints"},
+            {"global", "NLopt GN_DIRECT_L on the exact penalty, per goal and branch"},
             {"refine", "NLopt LD_SLSQP with exact gradients"},
             {"evaluations", map.evaluations},
             {"wall_time", map.wall_seconds}}}};

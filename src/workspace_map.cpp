@@ -23,6 +23,9 @@ namespace {
 
 constexpr double kGridSpacing = 0.01;  // m, the default
 constexpr double kFeasible = 1e-10;
+// Weight of the constraint excess in DIRECT's penalised objective (as in pareto.cpp: the
+// objectives are scaled to about 1, and so are the constraints).
+constexpr double kPenaltyWeight = 10.0;
 
 struct Answer {
   bool found = false;
@@ -45,25 +48,35 @@ void offer(StanceEvaluator& ev, const std::vector<double>& x, unsigned branch, A
   if (!least_w.found || v.w_ii < least_w.w) least_w = {true, x, branch, v.F_imp, v.w_ii};
 }
 
-void refine(StanceEvaluator& ev, Goal goal, Answer& a, long& evaluations) {
-  if (!a.found) return;
-  const double F_scale = std::max(a.F, 1e-12), w_scale = std::max(a.w, 1e-12);
-  StanceSubproblem prob(ev, a.branch, goal, goal == Goal::max_F_imp ? INFINITY : -INFINITY,
-                        F_scale, w_scale);
+// SLSQP for `goal` from stance x on `branch` (feasible or not: SLSQP restores feasibility
+// on its own); the result if it is feasible, else nothing.
+Answer refine_from(StanceEvaluator& ev, Goal goal, const std::vector<double>& x, unsigned branch,
+                   double F_scale, double w_scale, long& evaluations) {
+  StanceSubproblem prob(ev, branch, goal, goal == Goal::max_F_imp ? INFINITY : -INFINITY,
+                        std::max(F_scale, 1e-12), std::max(w_scale, 1e-12));
   GlobalOptions go;
   go.algorithm = "LD_SLSQP";
-  go.x0 = a.x;
+  go.x0 = x;
   go.max_evaluations = 100;
   go.feasibility_tolerance = kFeasible;
   const NlpResult r = nlopt_global(prob, go);
   evaluations += r.evaluations;
-  if (!r.feasible) return;
-  const StanceValue& v = ev.evaluate(r.x.data(), a.branch, false);
+  if (!r.feasible) return {};
+  const StanceValue& v = ev.evaluate(r.x.data(), branch, false);
   ++evaluations;
-  if (!feasible(v)) return;
-  if (goal == Goal::max_F_imp ? v.F_imp > a.F : v.w_ii < a.w) {
-    a = {true, r.x, a.branch, v.F_imp, v.w_ii};
-  }
+  if (!feasible(v)) return {};
+  return {true, r.x, branch, v.F_imp, v.w_ii};
+}
+
+bool better(Goal goal, const Answer& a, const Answer& than) {
+  return a.found && (!than.found || (goal == Goal::max_F_imp ? a.F > than.F : a.w < than.w));
+}
+
+// Refines answer `a` for `goal`, keeping the better of start and refinement.
+void refine(StanceEvaluator& ev, Goal goal, Answer& a, long& evaluations) {
+  if (!a.found) return;
+  const Answer r = refine_from(ev, goal, a.x, a.branch, a.F, a.w, evaluations);
+  if (better(goal, r, a)) a = r;
 }
 
 ParetoPoint to_point(StanceEvaluator& ev, const Model& model, Workspace& ws, const Answer& a) {
@@ -83,39 +96,138 @@ bool verified(const Model& model, Workspace& ws, const ParetoPoint& p) {
   return e.status == EvalStatus::ok && violations(model, e, p.q).empty();
 }
 
-// One cell: a lattice of starts on every branch (plus the neighbour's answers, which are
-// updated to this cell's), then SLSQP for each goal. `seed` fixes the redundant joints' draws.
+// A cell's start lattice on one branch: phi_samples x blade_samples stances.
+struct LatticePoint {
+  std::vector<double> x;
+  bool feasible = false;
+  double F = 0, w = 0;
+  double violation = INFINITY;  ///< largest constraint value; infinite when singular
+};
+
+// The lattice points (indices into `lattice`, one branch of P x B) that are feasible and
+// no worse for `goal` than any feasible neighbour of the 8: the lattice's local optima.
+void local_optima(const std::vector<LatticePoint>& lattice, int P, int B, Goal goal,
+                  std::vector<int>& out) {
+  for (int i = 0; i < P; ++i) {
+    for (int j = 0; j < B; ++j) {
+      const LatticePoint& c = lattice[i * B + j];
+      if (!c.feasible) continue;
+      bool optimum = true;
+      for (int di = -1; di <= 1 && optimum; ++di) {
+        for (int dj = -1; dj <= 1 && optimum; ++dj) {
+          const int ni = i + di, nj = j + dj;
+          if ((di == 0 && dj == 0) || ni < 0 || ni >= P || nj < 0 || nj >= B) continue;
+          const LatticePoint& o = lattice[ni * B + nj];
+          if (!o.feasible) continue;
+          optimum = goal == Goal::max_F_imp ? o.F <= c.F : o.w >= c.w;
+        }
+      }
+      if (optimum) out.push_back(i * B + j);
+    }
+  }
+}
+
+// One cell, on every branch that is not hopeless (no feasible lattice point and none within
+// kHopeless of feasible). Per branch: a lattice of tool angle x blade (redundant joints drawn
+// from `seed`) and, for each goal, NLopt's DIRECT-L on the exact penalty: the lattice alone
+// misses what the paper's arms show, feasible sets that are slivers between lattice lines
+// and optima in sharp corners where two joint limits meet (DIRECT keeps dividing the most
+// promising box, so it finds both). Then SLSQP for the goal from DIRECT's best point and from
+// the lattice's best local optima (from the least-violating point where nothing is feasible
+// yet: SLSQP restores feasibility on its own). Then, separately, from the left neighbour's
+// answers (a neighbour's start can look better here and still lead SLSQP astray).
 void solve_cell(StanceEvaluator& ev, Workspace& ws, const Model& model, const MapOptions& opt,
                 std::uint64_t seed, MapCell& cell, Answer& prev_F, Answer& prev_w,
                 long& evals) {
+  constexpr int kLatticeStarts = 2;  // per goal and branch
+  constexpr double kHopeless = 0.1;  // radians or cosines away from feasible everywhere
   ev.set_fixed_contact(cell.p_WC);
   const int n = ev.dimension();
-  std::vector<double> lo(n), hi(n), x(n);
+  const int P = std::max(1, opt.phi_samples), B = std::max(1, opt.blade_samples);
+  std::vector<double> lo(n), hi(n);
   ev.bounds(lo.data(), hi.data());
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  Answer best_F, least_w;
-  for (int b = 0; b < ev.space().num_branches(); ++b) {
-    for (int i = 0; i < opt.phi_samples; ++i) {
-      for (int j = 0; j < opt.blade_samples; ++j) {
-        x[0] = lo[0] + (hi[0] - lo[0]) * (i + 0.5) / opt.phi_samples;
-        x[1] = opt.blade_samples == 1 ? 0.5 : lo[1] + (hi[1] - lo[1]) * j / (opt.blade_samples - 1);
-        for (int k = 2; k < n; ++k) x[k] = lo[k] + (hi[k] - lo[k]) * unit(rng);
-        offer(ev, x, static_cast<unsigned>(b), best_F, least_w, evals);
+  const int branches = ev.space().num_branches();
+  std::vector<std::vector<LatticePoint>> lattice(branches, std::vector<LatticePoint>(P * B));
+  double F_scale = 0, w_scale = 0;
+  for (int b = 0; b < branches; ++b) {
+    for (int i = 0; i < P; ++i) {
+      for (int j = 0; j < B; ++j) {
+        LatticePoint& l = lattice[b][i * B + j];
+        l.x.resize(n);
+        l.x[0] = lo[0] + (hi[0] - lo[0]) * (i + 0.5) / P;
+        l.x[1] = B == 1 ? 0.5 * (lo[1] + hi[1]) : lo[1] + (hi[1] - lo[1]) * j / (B - 1);
+        for (int k = 2; k < n; ++k) l.x[k] = lo[k] + (hi[k] - lo[k]) * unit(rng);
+        const StanceValue& v = ev.evaluate(l.x.data(), static_cast<unsigned>(b), false);
+        ++evals;
+        if (v.status != EvalStatus::ok) continue;
+        l.violation = v.g.maxCoeff();
+        l.feasible = l.violation <= kFeasible;
+        l.F = v.F_imp;
+        l.w = v.w_ii;
+        F_scale = std::max(F_scale, v.F_imp);
+        w_scale = std::max(w_scale, v.w_ii);
       }
     }
   }
-  // The left neighbour's answers are refined separately from the lattice's best: a
-  // neighbour's start can look better here and still lead SLSQP into a worse optimum.
+  if (F_scale <= 0) F_scale = 1;
+  if (w_scale <= 0) w_scale = 1;
+
+  Answer best_F, least_w;
+  std::vector<int> optima;
+  for (int b = 0; b < branches; ++b) {
+    const auto& points = lattice[b];
+    const auto least = std::min_element(points.begin(), points.end(),
+        [](const LatticePoint& a, const LatticePoint& c) { return a.violation < c.violation; });
+    if (!(least->violation <= kHopeless)) continue;
+    const unsigned branch = static_cast<unsigned>(b);
+    for (Goal goal : {Goal::max_F_imp, Goal::min_w_ii}) {
+      Answer& best = goal == Goal::max_F_imp ? best_F : least_w;
+      std::vector<std::vector<double>> starts;
+      if (opt.global_evaluations > 0) {
+        StanceSubproblem prob(ev, branch, goal, goal == Goal::max_F_imp ? INFINITY : -INFINITY,
+                              F_scale, w_scale);
+        detail::PenaltyProblem penalized(prob, kPenaltyWeight, kFeasible);
+        GlobalOptions go;
+        go.algorithm = "GN_DIRECT_L";
+        go.max_evaluations = opt.global_evaluations * n;
+        const NlpResult r = nlopt_global(penalized, go);
+        evals += r.evaluations;
+        starts.push_back(penalized.best_feasible().empty() ? r.x : penalized.best_feasible());
+      }
+      optima.clear();
+      local_optima(points, P, B, goal, optima);
+      std::sort(optima.begin(), optima.end(), [&](int a, int c) {
+        return goal == Goal::max_F_imp ? points[a].F > points[c].F : points[a].w < points[c].w;
+      });
+      if (optima.size() > kLatticeStarts) optima.resize(kLatticeStarts);
+      for (int k : optima) starts.push_back(points[k].x);
+      if (optima.empty()) starts.push_back(least->x);
+      for (const std::vector<double>& x : starts) {
+        Answer start;
+        const StanceValue& v = ev.evaluate(x.data(), branch, false);
+        ++evals;
+        if (feasible(v)) start = {true, x, branch, v.F_imp, v.w_ii};
+        Answer r = refine_from(ev, goal, x, branch, F_scale, w_scale, evals);
+        if (better(goal, start, r)) r = start;
+        if (better(goal, r, best)) best = r;
+        // A feasible point is a candidate for the other goal as well.
+        Answer& other = goal == Goal::max_F_imp ? least_w : best_F;
+        if (better(goal == Goal::max_F_imp ? Goal::min_w_ii : Goal::max_F_imp, r, other)) other = r;
+      }
+    }
+  }
   Answer near_F, near_w;
   if (prev_F.found) offer(ev, prev_F.x, prev_F.branch, near_F, near_w, evals);
   if (prev_w.found) offer(ev, prev_w.x, prev_w.branch, near_F, near_w, evals);
-  refine(ev, Goal::max_F_imp, best_F, evals);
-  refine(ev, Goal::min_w_ii, least_w, evals);
   refine(ev, Goal::max_F_imp, near_F, evals);
   refine(ev, Goal::min_w_ii, near_w, evals);
-  if (near_F.found && (!best_F.found || near_F.F > best_F.F)) best_F = near_F;
-  if (near_w.found && (!least_w.found || near_w.w < least_w.w)) least_w = near_w;
+  if (better(Goal::max_F_imp, near_F, best_F)) best_F = near_F;
+  if (better(Goal::min_w_ii, near_w, least_w)) least_w = near_w;
+  // Each answer is the best seen for its goal, the other's included.
+  if (better(Goal::max_F_imp, least_w, best_F)) best_F = least_w;
+  if (better(Goal::min_w_ii, best_F, least_w)) least_w = best_F;
   cell.computed = true;
   prev_F = best_F;
   prev_w = least_w;

@@ -220,34 +220,20 @@ void check_against_lattice(bool dual) {
 
 }  // namespace
 
-// KNOWN FAILURES (skipped; run with --no-skip). map_workspace decides each cell from a
-// 16 x 6 lattice of (tool angle, blade) starts per branch and one SLSQP run per goal from
-// the best start (or the left neighbour's answer). On the paper's problems the feasible set
-// of a cell can be a sliver in the blade fraction (e.g. s in [0.125, 0.175] at (0.5, 0.4)),
-// which the lattice s = 0, 0.2, ... misses, so the cell is reported unreachable; and the
-// best F_imp sits on the effective-mass bound at a narrow ridge in s, which SLSQP from a
-// plateau start does not climb. On the 5 x 4 grid of the single arm, with a 121 x 121
-// lattice here (every point re-checked with evaluate() and violations()):
-//   (0.5, 0.4), (0.575, 0.4), (0.425, 0.133): map unreachable, lattice 192, 258, 6 feasible;
-//   (0.65, -0.133): map F_imp 5.45, lattice 30.08 (best_stances_at alone finds 30.44: the
-//   neighbour's warm start leads SLSQP astray); (0.575, -0.133): 2.79 vs 14.42;
-//   (0.65, 0.133): 13.06 vs 24.49; (0.575, 0.133): 1.37 vs 4.30; (0.65, 0.4): 1.98 vs 3.02.
-// Dual arm: (0.35, -0.133), (0.65, -0.133) unreachable, lattice 85 feasible each;
-// (0.425, -0.133): F_imp 4.311 vs 4.336.
-TEST_CASE("optimizer: map cells agree with a dense lattice of each cell's stances, single arm" *
-          doctest::skip()) {
+// These found what a lattice of starts alone misses on the paper's arms, and why
+// map_workspace runs DIRECT-L per cell: feasible sets that are slivers in the blade fraction
+// (s in [0.125, 0.175] at (0.5, 0.4), single arm) and optima in sharp corners where two joint
+// limits meet (dual arm at (0.425, -0.133)), from which SLSQP started on the lattice's best
+// point stops at a worse vertex.
+TEST_CASE("optimizer: map cells agree with a dense lattice of each cell's stances, single arm") {
   check_against_lattice(false);
 }
 
-TEST_CASE("optimizer: map cells agree with a dense lattice of each cell's stances, dual arm" *
-          doctest::skip()) {
+TEST_CASE("optimizer: map cells agree with a dense lattice of each cell's stances, dual arm") {
   check_against_lattice(true);
 }
 
-// KNOWN FAILURE (skipped), the same cause: (0.5, 0.4) and (0.575, 0.4) are reported
-// unreachable, against the problem's description and the lattice above.
-TEST_CASE("optimizer: the single arm's map reaches all but the strip its description names" *
-          doctest::skip()) {
+TEST_CASE("optimizer: the single arm's map reaches all but the strip its description names") {
   // The problem's description: the whole workspace is reachable but a strip close in above
   // the shoulder (x below about 0.42 m with y above 0).
   for (const MapCell& c : coarse_map(false).cells) {

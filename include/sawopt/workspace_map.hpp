@@ -4,8 +4,9 @@
 //
 // Each cell holds its contact point fixed and searches the remaining stance coordinates
 // (tool angle, blade, redundant joints) on every elbow branch: a deterministic lattice of
-// starts, then NLopt's gradient-based LD_SLSQP from the best start of each goal and,
-// separately, from the neighbouring cell's answers, keeping the better of start and refinement.
+// starts and NLopt's GN_DIRECT_L per goal, then NLopt's gradient-based LD_SLSQP from DIRECT's
+// best point, from the lattice's best local optima and, separately, from the neighbouring
+// cell's answers, keeping the better of start and refinement.
 //
 // The optimal sawing region: with each reachable cell's measures normalised over the
 // reachable cells, f = (F - F_min) / (F_max - F_min) and u = (w_max - w) / (w_max - w_min)
@@ -31,7 +32,8 @@ inline constexpr double kRegionTolerance = 0.05;
 struct MapOptions {
   std::optional<int> nx, ny;      ///< grid points per axis; default about 1 cm spacing
   int threads = 2;
-  int phi_samples = 16, blade_samples = 11;  ///< start lattice per branch
+  int phi_samples = 12, blade_samples = 13;  ///< start lattice per branch
+  int global_evaluations = 150;  ///< DIRECT-L per goal and branch, times the cell's dimension
   std::optional<double> time_limit;
   std::optional<double> max_effective_mass;  ///< as in SolveOptions
   std::function<void(double)> progress;  ///< fraction done, from the calling thread
