@@ -260,6 +260,29 @@ struct Row {
   double hv = 0, ratio = 0, ratio_best = 0;
 };
 
+// The K points of `front` that together hold the most hypervolume, chosen greedily by
+// contribution (the front is thinned to at most 2000 candidates per step).
+Front best_subset(const Front& front, int k, const Eigen::Vector2d& reference) {
+  Front chosen;
+  Front pool = front;
+  for (int c = 0; c < k && !pool.empty(); ++c) {
+    double best_hv = -1;
+    size_t best_i = 0;
+    for (size_t i = 0; i < pool.size(); i += std::max<size_t>(1, pool.size() / 2000)) {
+      Front trial = chosen;
+      trial.push_back(pool[i]);
+      const double hv = sawopt::hypervolume(trial, reference);
+      if (hv > best_hv) {
+        best_hv = hv;
+        best_i = i;
+      }
+    }
+    chosen.push_back(pool[best_i]);
+    pool.erase(pool.begin() + static_cast<long>(best_i));
+  }
+  return chosen;
+}
+
 double load_average() {
   double load = -1;
   if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
@@ -356,39 +379,43 @@ int main(int argc, char** argv) {
     for (const Row& r : rows) w_ref = std::max(w_ref, w_max_of(r.front));
     w_ref *= 1.1;
     const Eigen::Vector2d reference(0.0, w_ref);
+#ifdef SAWOPT_HAVE_PAGMO
+    // Equal points: NSGA-II keeps a population of kPopulation, solve() returns K points, and a
+    // staircase of more points holds more hypervolume on the same front (the ceilings below).
+    // So NSGA-II's equal-time front is also thinned to its best K points, chosen with
+    // hindsight (greedy by hypervolume contribution): the fair comparison, and a generous one.
+    rows.insert(rows.end() - 1, {name, "nsga2 (equal time, best K)", rows[3].evaluations,
+                                 rows[3].wall, best_subset(rows[3].front, points, reference)});
+#endif
     for (Row& r : rows) r.hv = sawopt::hypervolume(r.front, reference);
     for (Row& r : rows) r.ratio = rows[0].hv > 0 ? r.hv / rows[0].hv : 0;
     for (Row& r : rows) r.ratio_best = rows.back().hv > 0 ? r.hv / rows.back().hv : 0;
     std::printf("  common reference point: F_imp = 0, w_ii = %.6f\n", w_ref);
 
     // The staircase of K points cannot hold all of a continuous front's hypervolume: the
-    // best K-point subset of the dense front (greedy by contribution) shows the ceiling.
+    // best K-point subset of a front (greedy by contribution) shows the ceiling.
     {
-      Front chosen;
-      Front pool = dense.front;
-      for (int k = 0; k < points && !pool.empty(); ++k) {
-        double best_hv = -1;
-        size_t best_i = 0;
-        for (size_t i = 0; i < pool.size(); i += std::max<size_t>(1, pool.size() / 2000)) {
-          Front trial = chosen;
-          trial.push_back(pool[i]);
-          const double hv = sawopt::hypervolume(trial, reference);
-          if (hv > best_hv) {
-            best_hv = hv;
-            best_i = i;
-          }
-        }
-        chosen.push_back(pool[best_i]);
-        pool.erase(pool.begin() + static_cast<long>(best_i));
-      }
-      const double hv = sawopt::hypervolume(chosen, reference);
+      const double hv = sawopt::hypervolume(best_subset(dense.front, points, reference), reference);
       std::printf("  ceiling for %d points (greedy subset of the dense front): %.6f = %.2f %% of dense\n",
                   points, hv, 100 * hv / rows[0].hv);
+      const double hv_best = sawopt::hypervolume(best_subset(rows.back().front, points, reference), reference);
+      std::printf("  ceiling for %d points (greedy subset of the best known front): %.6f = %.2f %% of best known\n",
+                  points, hv_best, 100 * hv_best / rows.back().hv);
     }
     std::printf("  vs the dense front:\n");
     print_shortfall(dense.front, sawopt_front);
     std::printf("  vs the best known front:\n");
     print_shortfall(rows.back().front, sawopt_front);
+    if (const char* dir = std::getenv("SAWOPT_BENCH_DUMP")) {  // every front, for plotting
+      for (const Row& r : rows) {
+        std::string file = std::string(dir) + "/" + name + "-" + r.method + ".txt";
+        std::replace(file.begin() + static_cast<long>(std::strlen(dir)) + 1, file.end(), ' ', '_');
+        if (std::FILE* f = std::fopen(file.c_str(), "w")) {
+          for (const auto& p : r.front) std::fprintf(f, "%.17g %.17g\n", p.x(), p.y());
+          std::fclose(f);
+        }
+      }
+    }
     std::printf("  sawopt's points (F_imp, w_ii, found by):\n");
     for (const auto& p : set2.points)
       std::printf("    %10.5f %10.6f  %s\n", p.F_imp, p.w_ii, p.origin.c_str());
@@ -402,8 +429,12 @@ int main(int argc, char** argv) {
     verdicts.push_back(buf);
 #ifdef SAWOPT_HAVE_PAGMO
     const Row& t = rows[3];
-    std::snprintf(buf, sizeof buf, "%-17s sawopt more hypervolume than NSGA-II at equal wall time: %.6f vs %.6f  %s",
-                  name, s.hv, t.hv, s.hv > t.hv ? "PASS" : "FAIL");
+    const Row& tk = rows[4];
+    std::snprintf(buf, sizeof buf, "%-17s sawopt more hypervolume than NSGA-II at equal wall time and points (%zu vs %zu): %.6f vs %.6f  %s",
+                  name, s.front.size(), tk.front.size(), s.hv, tk.hv, s.hv > tk.hv ? "PASS" : "FAIL");
+    verdicts.push_back(buf);
+    std::snprintf(buf, sizeof buf, "%-17s   (NSGA-II's whole population of %zu non-dominated points: %.6f, %s sawopt's %zu)",
+                  name, t.front.size(), t.hv, s.hv > t.hv ? "below" : "above", s.front.size());
     verdicts.push_back(buf);
 #endif
     table.insert(table.end(), rows.begin(), rows.end());

@@ -3,7 +3,10 @@
 // Ipopt calls eval_f, eval_g, eval_grad_f and eval_jac_g separately at the same x; one
 // NlpProblem::evaluate() with gradients serves all four, so the last point is cached by
 // value. Every point evaluated is offered to the incumbent, x0 first, so the result is
-// never worse than a feasible x0. The Jacobian is dense; the Hessian is Ipopt's L-BFGS.
+// never worse than a feasible x0. The Jacobian is dense; the Hessian of the Lagrangian is
+// by central differences of the exact gradients (RefineOptions::hessian), which was measured
+// to converge in fewer iterations than Ipopt's L-BFGS on the stance subproblems and to cost
+// less per iteration (Ipopt's low-rank update solves several systems per iteration).
 //
 // Ipopt 3.11 with MUMPS is not reentrant: one solve at a time per process (ipopt_mutex).
 //
@@ -108,7 +111,7 @@ class Refinement : public Ipopt::TNLP {
     n = n_;
     m = m_;
     nnz_jac_g = n_ * m_;
-    nnz_h_lag = 0;  // hessian_approximation = limited-memory
+    nnz_h_lag = options_.hessian == RefineOptions::Hessian::limited_memory ? 0 : n_ * (n_ + 1) / 2;
     index_style = C_STYLE;
     return true;
   }
@@ -160,6 +163,48 @@ class Refinement : public Ipopt::TNLP {
     }
     at(x);
     std::copy(jac_g_.begin(), jac_g_.end(), values);
+    return true;
+  }
+
+  // The Hessian of the Lagrangian, obj_factor f + sum lambda_i g_i, by central differences of
+  // its exact gradient (NlpProblem's first derivatives): 2n evaluations, dense lower triangle,
+  // symmetrised. Steps are relative, 1e-6 (the gradient is exact, so the error is O(h^2)
+  // plus rounding of order eps / h).
+  bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda,
+              bool, Index, Index* iRow, Index* jCol, Number* values) override {
+    if (values == nullptr) {
+      Index k = 0;
+      for (Index i = 0; i < n_; ++i)
+        for (Index j = 0; j <= i; ++j) {
+          iRow[k] = i;
+          jCol[k] = j;
+          ++k;
+        }
+      return true;
+    }
+    if (error_) THROW_EXCEPTION(EvaluationFailed, "NlpProblem::evaluate() threw");
+    try {
+      hess_cols_.resize(static_cast<std::size_t>(n_) * n_);
+      probe_.assign(x, x + n_);
+      for (Index j = 0; j < n_; ++j) {
+        const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
+        probe_[j] = x[j] + h;
+        lagrangian_gradient(obj_factor, lambda, grad_plus_);
+        probe_[j] = x[j] - h;
+        lagrangian_gradient(obj_factor, lambda, grad_minus_);
+        probe_[j] = x[j];
+        for (Index i = 0; i < n_; ++i)
+          hess_cols_[static_cast<std::size_t>(j) * n_ + i] = (grad_plus_[i] - grad_minus_[i]) / (2 * h);
+      }
+    } catch (...) {
+      error_ = std::current_exception();
+      THROW_EXCEPTION(EvaluationFailed, "NlpProblem::evaluate() threw");
+    }
+    Index k = 0;
+    for (Index i = 0; i < n_; ++i)
+      for (Index j = 0; j <= i; ++j)
+        values[k++] = 0.5 * (hess_cols_[static_cast<std::size_t>(j) * n_ + i] +
+                             hess_cols_[static_cast<std::size_t>(i) * n_ + j]);
     return true;
   }
 
@@ -217,6 +262,21 @@ class Refinement : public Ipopt::TNLP {
     detail::offer(best_, n_, x, f_, violation, options_.feasibility_tolerance);
   }
 
+  // obj_factor grad f + sum lambda_i grad g_i at probe_, into out (n entries).
+  void lagrangian_gradient(double obj_factor, const double* lambda, std::vector<double>& out) {
+    ++evaluations_;
+    probe_g_.resize(m_);
+    probe_jac_.resize(static_cast<std::size_t>(m_) * n_);
+    out.resize(n_);
+    problem_.evaluate(probe_.data(), m_ > 0 ? probe_g_.data() : nullptr, out.data(),
+                      m_ > 0 ? probe_jac_.data() : nullptr);
+    for (int j = 0; j < n_; ++j) {
+      double d = obj_factor * out[j];
+      for (int i = 0; i < m_; ++i) d += lambda[i] * probe_jac_[static_cast<std::size_t>(i) * n_ + j];
+      out[j] = d;
+    }
+  }
+
   NlpProblem& problem_;
   const int n_, m_;
   std::vector<double> lower_, upper_;
@@ -227,6 +287,8 @@ class Refinement : public Ipopt::TNLP {
   std::vector<double> x_, g_, grad_f_, jac_g_;
   double f_ = 0;
   bool valid_ = false;
+  // Scratch of eval_h.
+  std::vector<double> probe_, probe_g_, probe_jac_, grad_plus_, grad_minus_, hess_cols_;
 
   NlpResult best_;
   int evaluations_ = 0;
@@ -270,23 +332,38 @@ NlpResult ipopt_refine(NlpProblem& problem, const std::vector<double>& x0,
   std::string status;
   {
     const std::lock_guard<std::mutex> lock(ipopt_mutex);
-    // No console journal: nothing is printed, not even the banner (sb only hides it).
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
-    set(*app, "print_level", 0);
-    set(*app, "sb", "yes");
-    set(*app, "hessian_approximation", "limited-memory");
-    set(*app, "mu_strategy", "adaptive");
-    set(*app, "linear_solver", "mumps");
-    // Ipopt relaxes every bound by 1e-8 by default, and its active constraints then end at
-    // g = 1e-8: as infeasible as feasibility_tolerance allows, a hair from being rejected.
-    set(*app, "bound_relax_factor", 0.0);
+    // One application for the process, made on first use and kept: constructing one
+    // registers Ipopt's hundreds of options, which cost more than a whole refinement of a
+    // 4-coordinate stance (measured with perf on `sawopt solve`: option registration and
+    // lookup, string compares and mallocs, were most of the solve's time). OptimizeTNLP
+    // builds its algorithm afresh from the options at each call, and the options that
+    // change between calls are set every time, so no state leaks from one solve to the next.
+    static Ipopt::SmartPtr<Ipopt::IpoptApplication> app = [] {
+      // No console journal: nothing is printed, not even the banner (sb only hides it).
+      Ipopt::SmartPtr<Ipopt::IpoptApplication> a = new Ipopt::IpoptApplication(false);
+      set(*a, "print_level", 0);
+      set(*a, "sb", "yes");
+      set(*a, "mu_strategy", "adaptive");
+      set(*a, "linear_solver", "mumps");
+      // MUMPS's workspace: its own estimate plus 10 % (Ipopt's default is plus 1000 %, and
+      // allocating and freeing that for each factorization of a 15 x 15 system showed in perf
+      // as page faults; Ipopt enlarges it and factorizes again if it is ever short).
+      set(*a, "mumps_mem_percent", 10);
+      // Ipopt relaxes every bound by 1e-8 by default, and its active constraints then end
+      // at g = 1e-8: as infeasible as feasibility_tolerance allows, a hair from rejected.
+      set(*a, "bound_relax_factor", 0.0);
+      // "" reads no options file: an ipopt.opt in the working directory must not change a run.
+      if (a->Initialize("") != Ipopt::Solve_Succeeded)
+        throw std::runtime_error("ipopt_refine: Ipopt failed to initialize");
+      return a;
+    }();
     set(*app, "tol", options.tolerance);
     set(*app, "constr_viol_tol", options.feasibility_tolerance);
     set(*app, "max_iter", options.max_iterations);
-    // "" reads no options file: an ipopt.opt in the working directory must not change a run.
-    Ipopt::ApplicationReturnStatus code = app->Initialize("");
-    if (code == Ipopt::Solve_Succeeded) code = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(
-                                                                   Ipopt::GetRawPtr(refinement)));
+    set(*app, "hessian_approximation",
+        options.hessian == RefineOptions::Hessian::limited_memory ? "limited-memory" : "exact");
+    const Ipopt::ApplicationReturnStatus code =
+        app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(Ipopt::GetRawPtr(refinement)));
     status = status_name(code);
   }
   refinement->rethrow_if_failed();

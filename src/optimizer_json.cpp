@@ -67,7 +67,7 @@ nlohmann::json to_json(const Model& model, const ParetoSet& set) {
         {"algorithms",
          {{"archive", "uniform random stances (mt19937_64)"},
           {"global", "NLopt GN_DIRECT_L on the exact-penalty objective"},
-          {"refine", "Ipopt 3.11 (exact gradients, limited-memory Hessian, MUMPS)"}}},
+          {"refine", "Ipopt 3.11 (exact gradients, Hessian of the Lagrangian by differences of them, MUMPS)"}}},
         {"seed", set.seed},
         {"evaluations", set.evaluations},
         {"nlopt_outcomes", nlopt},

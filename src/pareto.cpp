@@ -133,12 +133,25 @@ const Sample* best_start(const Archive& ar, Goal goal, double bound) {
 constexpr double kPenaltyWeight = 10.0;
 // A stance counts as feasible when every constraint is at most this (radians, cosines).
 constexpr double kFeasibility = 1e-10;
+// The weight of the tie-breaker (w_ii / w_scale)^2 against F_imp / F_scale in the
+// lexicographic anchor at the best F_imp (solve(), step 3).
+constexpr double kTieBreak = 1e-3;
 
 struct Task {
   Goal goal;
   unsigned branch;
   double bound;
-  int level;  // -1: F anchor, -2: w anchor, k >= 1: epsilon level k
+  int level;  // -1: F anchor, -2: w anchor, -3, -4: lexicographic anchors, k >= 1: level k
+  // Starts from the front found so far (its points next to this task's level), each on
+  // its own branch; feasible or not (SLSQP restores feasibility).
+  struct Start {
+    std::vector<double> x;
+    unsigned branch;
+  };
+  std::vector<Start> starts = {};
+  // For goal max_F_imp: the weight of (w_ii / w_scale)^2 subtracted from F_imp / F_scale, a
+  // tie-breaker among stances of (nearly) the same F_imp. 0 for the plain subproblem.
+  double w_weight = 0;
 };
 
 struct TaskResult {
@@ -162,6 +175,7 @@ TaskResult global_stage(StanceEvaluator& ev, const Task& t, const Archive& ar, d
     return r;
   }
   StanceSubproblem prob(ev, t.branch, t.goal, t.bound, F_scale, w_scale);
+  prob.set_w_weight(t.w_weight);
   const int n = prob.dimension();
   std::vector<double> g(prob.num_constraints());
   double best_f = INFINITY;
@@ -183,8 +197,26 @@ TaskResult global_stage(StanceEvaluator& ev, const Task& t, const Archive& ar, d
   r.evaluations += global.evaluations;
   r.nlopt_status = global.status;
   r.cut_short |= global.cut_short;
-  if (!penalized.best_feasible().empty()) consider(penalized.best_feasible());
-  if (const Sample* s = best_start(ar, t.goal, t.bound)) consider(s->x);
+  // The starts: DIRECT's best feasible point (else its least-penalised one), the archive's
+  // best, the task's own; each polished by NLopt's SLSQP, and the best feasible kept.
+  std::vector<std::vector<double>> starts;
+  starts.push_back(penalized.best_feasible().empty() ? global.x : penalized.best_feasible());
+  if (const Sample* s = best_start(ar, t.goal, t.bound)) starts.push_back(s->x);
+  for (const Task::Start& st : t.starts)
+    if (st.branch == t.branch) starts.push_back(st.x);
+  for (const std::vector<double>& x : starts) {
+    consider(x);
+    if (opt.polish_evaluations <= 0 || stop.reached()) continue;
+    GlobalOptions lo;
+    lo.algorithm = "LD_SLSQP";
+    lo.x0 = x;
+    lo.max_evaluations = opt.polish_evaluations;
+    lo.feasibility_tolerance = kFeasibility;
+    lo.stop = stop;
+    const NlpResult polished = nlopt_global(prob, lo);
+    r.evaluations += polished.evaluations;
+    if (polished.feasible) consider(polished.x);
+  }
   if (!r.found) {
     r.x = global.x;
     return r;
@@ -204,6 +236,7 @@ void refine_stage(StanceEvaluator& ev, const Task& t, double F_scale, double w_s
     return;
   }
   StanceSubproblem prob(ev, t.branch, t.goal, t.bound, F_scale, w_scale);
+  prob.set_w_weight(t.w_weight);
   const int n = prob.dimension();
   std::vector<double> g(prob.num_constraints());
   RefineOptions ro;
@@ -304,7 +337,7 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
   std::vector<StanceEvaluator> evaluators;
   for (int i = 0; i < threads; ++i) evaluators.emplace_back(space, std::nullopt);
 
-  const int tasks_total = branches + 4 + std::max(0, opt.points - 2);
+  const int tasks_total = branches + 5 + std::max(0, opt.points - 2);
   std::atomic<int> tasks_done{0};
   auto report = [&](int thread) {
     ++tasks_done;
@@ -386,29 +419,169 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
     return out;
   }
 
-  // ---- 3. epsilon levels of w_ii between the anchors --------------------------------------
-  const double w_lo = w_anchor->r.w, w_hi = F_anchor->r.w;
-  std::vector<Task> eps_tasks;
+  // ---- 3. the front between the anchors ---------------------------------------------------
+  // First the lexicographic anchors, the best F_imp at the least w_ii and the least w_ii at
+  // the best F_imp (many stances may share one anchor value: e.g. w_ii = 0 for one arm hit
+  // at the saw's centre of percussion about the wrist; the filter then drops the weaker
+  // anchor), each started from its anchor, with a few levels of w_ii evenly between the
+  // anchors. Then the rest of the levels where they add most: the front found so far, in
+  // normalised objectives, leaves a gap between each two neighbours, the rectangle of points
+  // that would dominate neither and add hypervolume; the largest gaps are split, kBatch at a
+  // time, by a level at the middle of the gap's longer side ("maximise F_imp s.t. w_ii <= mid"
+  // started from the gap's left end, or "minimise w_ii s.t. F_imp >= mid" from its right
+  // end). A level that brings nothing into its gap shows that half of the gap empty, and the
+  // gap shrinks to the other half. Evenly spaced levels alone were measured to waste most of
+  // their points on the paper's single arm, whose front is flat over half its w_ii range
+  // and nearly vertical over a tenth of it (README, Optimizer).
   const int levels = std::max(0, opt.points - 2);
-  if (w_hi > w_lo) {
-    for (int k = 1; k <= levels; ++k) {
-      const double eps = w_lo + (w_hi - w_lo) * k / (levels + 1);
-      eps_tasks.push_back({Goal::max_F_imp, 0u, eps, k});
+  const int F_anchor_index = static_cast<int>(F_anchor - found.data());
+  const int w_anchor_index = static_cast<int>(w_anchor - found.data());
+  found.reserve(found.size() + 3 + 2 * static_cast<size_t>(levels));  // F_anchor, w_anchor invalid now
+  auto run_batch = [&](std::vector<Task> batch) {
+    std::vector<Task> batch_chosen;
+    std::vector<TaskResult> results = run_subproblems(batch, branches, evaluators, archives,
+                                                      F_scale, w_scale, opt, stop,
+                                                      batch_chosen, report_fn);
+    std::vector<int> index(batch_chosen.size(), -1);
+    for (size_t i = 0; i < batch_chosen.size(); ++i) {
+      collect(results[i]);
+      if (!results[i].found) continue;
+      index[i] = static_cast<int>(found.size());
+      found.push_back({results[i], batch_chosen[i]});
     }
-  }
-  // Lexicographic anchors: the best F_imp at the least w_ii, and the least w_ii at the best
-  // F_imp (many stances may share one anchor value: e.g. w_ii = 0 for one arm hit at the
-  // saw's centre of percussion about the wrist). The filter then drops the weaker anchor.
-  eps_tasks.push_back({Goal::max_F_imp, 0u, w_lo + std::max(1e-9 * std::abs(w_lo), 1e-12), -3});
-  eps_tasks.push_back({Goal::min_w_ii, 0u, F_anchor->r.F * (1 - 1e-9), -4});
-  std::vector<Task> eps_chosen;
-  std::vector<TaskResult> eps_results =
-      run_subproblems(eps_tasks, branches, evaluators, archives, F_scale, w_scale, opt, stop,
-                      eps_chosen, report_fn);
-  eps_tasks = eps_chosen;
-  for (size_t i = 0; i < eps_tasks.size(); ++i) {
-    collect(eps_results[i]);
-    if (eps_results[i].found) found.push_back({eps_results[i], eps_tasks[i]});
+    return index;  // into found, per task; -1 for nothing feasible
+  };
+  {
+    const Found& wa = found[w_anchor_index];
+    const Found& fa = found[F_anchor_index];
+    const double w_lo = wa.r.w, w_hi = fa.r.w;
+    std::vector<Task> first = {
+        {Goal::max_F_imp, 0u, w_lo + 1e-10 * std::max(1.0, w_lo), -3, {{wa.r.x, wa.t.branch}}}};
+    const int even = w_hi > w_lo ? std::min(levels, std::max(1, levels / 4)) : 0;
+    for (int k = 1; k <= even; ++k) {
+      first.push_back({Goal::max_F_imp, 0u, w_lo + (w_hi - w_lo) * k / (even + 1), k,
+                       {{wa.r.x, wa.t.branch}}});
+    }
+    run_batch(std::move(first));
+    int level = even;
+    // Gap bookkeeping, keyed by the found indices of the gap's two ends: how far the gap's
+    // rectangle has been shown empty, as (F_imp ceiling, w_ii floor).
+    std::map<std::pair<int, int>, std::pair<double, double>> shrunk;
+    constexpr int kBatch = 6;
+    // Levels that bring nothing (a gap shown empty) do not count against the points asked
+    // for: the rounds go on until the front has them, or twice the levels have been spent.
+    const int budget = 2 * levels;
+    while (level < budget && !stop.reached()) {
+      std::vector<Eigen::Vector2d> objectives;
+      for (const Found& f : found) objectives.emplace_back(f.r.F, f.r.w);
+      const std::vector<int> front = non_dominated(objectives);
+      if (front.size() < 2 || static_cast<int>(front.size()) >= opt.points) break;
+      const double F_range = found[front.back()].r.F - found[front.front()].r.F;
+      const double w_range = found[front.back()].r.w - found[front.front()].r.w;
+      if (!(F_range > 0) || !(w_range > 0)) break;
+      struct Gap {
+        int left, right;
+        double F_top, w_bottom, area;
+      };
+      std::vector<Gap> gaps;
+      for (size_t i = 0; i + 1 < front.size(); ++i) {
+        const int l = front[i], r = front[i + 1];
+        double F_top = found[r].r.F, w_bottom = found[l].r.w;
+        if (auto it = shrunk.find({l, r}); it != shrunk.end()) {
+          F_top = it->second.first;
+          w_bottom = it->second.second;
+        }
+        const double area = (F_top - found[l].r.F) / F_range * ((found[r].r.w - w_bottom) / w_range);
+        if (area > 1e-9) gaps.push_back({l, r, F_top, w_bottom, area});
+      }
+      if (gaps.empty()) break;
+      // The batch's levels go to the gaps greedily by what they are worth: k levels split a
+      // gap's rectangle into k + 1, leaving about area / (k + 1) of it uncovered, so the next
+      // level of a gap that has k is worth area / ((k + 1) (k + 2)).
+      const int batch_size =
+          std::min({kBatch, opt.points - static_cast<int>(front.size()), budget - level});
+      std::vector<int> share(gaps.size(), 0);
+      for (int t = 0; t < batch_size; ++t) {
+        size_t best = 0;
+        double best_worth = -1;
+        for (size_t i = 0; i < gaps.size(); ++i) {
+          const double worth = gaps[i].area / ((share[i] + 1.0) * (share[i] + 2.0));
+          if (worth > best_worth) {
+            best_worth = worth;
+            best = i;
+          }
+        }
+        ++share[best];
+      }
+      std::vector<Task> batch;
+      std::vector<size_t> batch_gap;
+      for (size_t i = 0; i < gaps.size(); ++i) {
+        const Gap& g = gaps[i];
+        const Found& l = found[g.left];
+        const Found& r = found[g.right];
+        const bool split_F = (g.F_top - l.r.F) / F_range > (r.r.w - g.w_bottom) / w_range;
+        for (int j = 1; j <= share[i]; ++j) {
+          const double t = double(j) / (share[i] + 1);
+          if (split_F) {
+            batch.push_back({Goal::min_w_ii, 0u, l.r.F + (g.F_top - l.r.F) * t, ++level,
+                             {{r.r.x, r.t.branch}, {l.r.x, l.t.branch}}});
+          } else {
+            batch.push_back({Goal::max_F_imp, 0u, g.w_bottom + (r.r.w - g.w_bottom) * t, ++level,
+                             {{l.r.x, l.t.branch}, {r.r.x, r.t.branch}}});
+          }
+          batch_gap.push_back(i);
+        }
+      }
+      const std::vector<int> index = run_batch(batch);
+      // A gap none of whose levels brought a point into it is empty up to its highest
+      // level of w_ii (or from its lowest level of F_imp on): it shrinks to the rest.
+      for (size_t i = 0; i < gaps.size(); ++i) {
+        if (share[i] == 0) continue;
+        const Gap& g = gaps[i];
+        const Found& l = found[g.left];
+        const Found& r = found[g.right];
+        bool split = false;
+        double F_top = g.F_top, w_bottom = g.w_bottom;
+        for (size_t k = 0; k < batch.size(); ++k) {
+          if (batch_gap[k] != i) continue;
+          if (index[k] >= 0) {
+            const TaskResult& n = found[index[k]].r;
+            split |= n.F > l.r.F * (1 + 1e-9) + 1e-12 && n.w < r.r.w * (1 - 1e-9) - 1e-12;
+          }
+          if (batch[k].goal == Goal::min_w_ii) F_top = std::min(F_top, batch[k].bound);
+          else w_bottom = std::max(w_bottom, batch[k].bound);
+        }
+        if (!split) shrunk[{g.left, g.right}] = {F_top, w_bottom};
+      }
+    }
+    // The lexicographic anchor at the best F_imp, last, when the front below it is known.
+    // Where the best F_imp is the effective-mass bound's, F_imp = bound on a whole plateau of
+    // stances and "maximise F_imp" ends anywhere on it: on the single arm at w_ii = 0.72
+    // while 0.43 exists. "Least w_ii s.t. F_imp >= the best" does not work there: it is a
+    // slab as thin as its tolerance against the bound itself, and neither SLSQP nor Ipopt was
+    // measured to move in it. So -4 maximises F_imp - kTieBreak (w_ii)^2 (scaled), which on a
+    // plateau is the least w_ii at the best F_imp and elsewhere gives up at most a little
+    // F_imp; started from the anchor and from its neighbour on the front. Then -5, the best
+    // F_imp at -4's w_ii, from -4's point, climbs back what -4 gave up.
+    if (!stop.reached()) {
+      const Found& fa = found[F_anchor_index];
+      std::vector<Eigen::Vector2d> objectives;
+      for (const Found& f : found) objectives.emplace_back(f.r.F, f.r.w);
+      const std::vector<int> front = non_dominated(objectives);
+      Task least_w{Goal::max_F_imp, 0u, INFINITY, -4, {{fa.r.x, fa.t.branch}}, kTieBreak};
+      for (size_t i = front.size(); i-- > 0;) {
+        const Found& f = found[front[i]];
+        if (f.r.F < fa.r.F * (1 - 1e-9)) {
+          least_w.starts.push_back({f.r.x, f.t.branch});
+          break;
+        }
+      }
+      const std::vector<int> near = run_batch({least_w});
+      if (near[0] >= 0 && !stop.reached()) {
+        const Found& n = found[near[0]];
+        run_batch({{Goal::max_F_imp, 0u, n.r.w, -5, {{n.r.x, n.t.branch}}}});
+      }
+    }
   }
   // One point per subproblem: the best over the elbow branches.
   std::vector<const Found*> chosen;
@@ -442,12 +615,28 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
     p.origin = f.t.level == -1   ? "anchor F_imp"
                : f.t.level == -2 ? "anchor w_ii"
                : f.t.level == -3 ? "anchor w_ii, then best F_imp"
-               : f.t.level == -4 ? "anchor F_imp, then least w_ii"
+               : f.t.level == -4 ? "anchor F_imp, then least w_ii (tie-break)"
+               : f.t.level == -5 ? "anchor F_imp, then least w_ii, then best F_imp"
                                  : "eps " + std::to_string(f.t.level);
     objectives.emplace_back(p.F_imp, p.w_ii);
     candidates.push_back(std::move(p));
   }
   for (int i : non_dominated(objectives)) out.points.push_back(candidates[i]);
+  // More points than asked for (a batch may overshoot): drop, one at a time, the inner point
+  // that holds the least hypervolume of its own, (F_i - F_i-1) (w_i+1 - w_i), keeping the ends.
+  while (static_cast<int>(out.points.size()) > std::max(2, opt.points)) {
+    size_t weakest = 1;
+    double least = INFINITY;
+    for (size_t i = 1; i + 1 < out.points.size(); ++i) {
+      const double own = (out.points[i].F_imp - out.points[i - 1].F_imp) *
+                         (out.points[i + 1].w_ii - out.points[i].w_ii);
+      if (own < least) {
+        least = own;
+        weakest = i;
+      }
+    }
+    out.points.erase(out.points.begin() + static_cast<long>(weakest));
+  }
 
   if (!out.points.empty()) {
     const ParetoPoint& lo = out.points.front();  // least F_imp, least w_ii

@@ -14,15 +14,28 @@ namespace sawopt::detail {
 enum class Goal { max_F_imp, min_w_ii };
 
 /// Goal max_F_imp: minimise -F/F_scale s.t. the stance constraints and w <= bound.
-/// Goal min_w_ii:  minimise  w/w_scale s.t. the stance constraints and F >= bound.
+/// Goal min_w_ii:  minimise  (w/w_scale)^2 s.t. the stance constraints and F >= bound.
 /// An infinite bound drops the extra constraint (it reads -1). A posture the kernel cannot
 /// evaluate (singular) gets the worst objective and a violated extra constraint.
+///
+/// w_ii enters squared, w^2 = det(S^T S) (eq. 37), because w itself is not smooth where it
+/// reaches 0: near a set of postures with w = 0 (on one arm, every posture that puts the
+/// contact point at the tool's centre of percussion about the wrist) w grows like the
+/// distance from that set, a kink that stalls Ipopt, while det(S^T S) grows smoothly, like
+/// its square. So the objective is (w/w_scale)^2 (the same minimisers), and the level
+/// constraint is (w^2 - bound^2) / (2 max(bound, tiny) w_scale) <= 0, which equals
+/// (w - bound)/w_scale to first order at the bound, whatever the bound.
 class StanceSubproblem final : public NlpProblem {
  public:
   StanceSubproblem(StanceEvaluator& evaluator, unsigned branch, Goal goal, double bound,
                    double F_scale, double w_scale)
       : ev_(evaluator), branch_(branch), goal_(goal), bound_(bound), F_scale_(F_scale),
-        w_scale_(w_scale) {}
+        w_scale_(w_scale),
+        w_level_scale_(2 * std::max(std::isfinite(bound) ? bound : 0.0, 1e-12 * w_scale) * w_scale) {}
+
+  /// Goal max_F_imp only: minimise -F/F_scale + weight (w/w_scale)^2 instead, a tie-breaker
+  /// that prefers the least w_ii among stances of the same F_imp.
+  void set_w_weight(double weight) { w_weight_ = weight; }
 
   int dimension() const override { return ev_.dimension(); }
   int num_constraints() const override { return ev_.space().num_constraints() + 1; }
@@ -37,7 +50,7 @@ class StanceSubproblem final : public NlpProblem {
       for (int i = 0; i < m; ++i) g[i] = v.g[i];
       if (!ok) g[m] = 1;
       else if (!std::isfinite(bound_)) g[m] = -1;
-      else if (goal_ == Goal::max_F_imp) g[m] = (v.w_ii - bound_) / w_scale_;
+      else if (goal_ == Goal::max_F_imp) g[m] = (v.w_ii * v.w_ii - bound_ * bound_) / w_level_scale_;
       else g[m] = (bound_ - v.F_imp) / F_scale_;
     }
     if (jac_g) {
@@ -46,20 +59,24 @@ class StanceSubproblem final : public NlpProblem {
       for (int j = 0; j < n; ++j) {
         double d = 0;
         if (ok && std::isfinite(bound_)) {
-          d = goal_ == Goal::max_F_imp ? v.d_w_ii[j] / w_scale_ : -v.d_F_imp[j] / F_scale_;
+          d = goal_ == Goal::max_F_imp ? 2 * v.w_ii * v.d_w_ii[j] / w_level_scale_
+                                       : -v.d_F_imp[j] / F_scale_;
         }
         jac_g[m * n + j] = d;
       }
     }
+    const double w2_scale = w_scale_ * w_scale_;
     if (grad_f) {
       for (int j = 0; j < n; ++j) {
         grad_f[j] = !ok ? 0.0
-                        : goal_ == Goal::max_F_imp ? -v.d_F_imp[j] / F_scale_
-                                                   : v.d_w_ii[j] / w_scale_;
+                        : goal_ == Goal::max_F_imp
+                            ? -v.d_F_imp[j] / F_scale_ + w_weight_ * 2 * v.w_ii * v.d_w_ii[j] / w2_scale
+                            : 2 * v.w_ii * v.d_w_ii[j] / w2_scale;
       }
     }
     if (!ok) return kWorst;
-    return goal_ == Goal::max_F_imp ? -v.F_imp / F_scale_ : v.w_ii / w_scale_;
+    return goal_ == Goal::max_F_imp ? -v.F_imp / F_scale_ + w_weight_ * v.w_ii * v.w_ii / w2_scale
+                                    : v.w_ii * v.w_ii / w2_scale;
   }
 
   static constexpr double kWorst = 1e3;
@@ -68,7 +85,8 @@ class StanceSubproblem final : public NlpProblem {
   StanceEvaluator& ev_;
   unsigned branch_;
   Goal goal_;
-  double bound_, F_scale_, w_scale_;
+  double bound_, F_scale_, w_scale_, w_level_scale_;
+  double w_weight_ = 0;
 };
 
 }  // namespace sawopt::detail

@@ -215,10 +215,15 @@ TEST_CASE("nlp: the constrained problem, globally by DIRECT and refined by Ipopt
   CHECK(std::abs(coarse.x[0] - 1) < 0.05);
   CHECK(std::abs(coarse.x[1] - 1) < 0.05);
 
+  // Both Hessians: central differences of the exact gradients (the default) and L-BFGS.
+  for (const auto hessian : {sawopt::RefineOptions::Hessian::differences,
+                             sawopt::RefineOptions::Hessian::limited_memory})
   for (const std::vector<double>& x0 : {global.x, coarse.x, std::vector<double>{-1.5, 2.5}}) {
     CAPTURE(x0[0]);
+    CAPTURE(static_cast<int>(hessian));
     Constrained fresh;
-    const sawopt::RefineOptions refine;
+    sawopt::RefineOptions refine;
+    refine.hessian = hessian;
     const NlpResult refined = sawopt::ipopt_refine(fresh, x0, refine);
     check_consistent(fresh, refined, refine.feasibility_tolerance);
     CHECK(refined.feasible);

@@ -70,9 +70,13 @@ struct RefineOptions {
   double tolerance = 1e-9;              ///< Ipopt "tol"
   double feasibility_tolerance = 1e-8;  ///< Ipopt "constr_viol_tol"
   StopCondition stop;                   ///< checked in Ipopt's intermediate callback
+  /// Ipopt's Hessian of the Lagrangian: central differences of the exact gradients (2n
+  /// evaluations per iteration), or Ipopt's own L-BFGS approximation.
+  enum class Hessian { differences, limited_memory };
+  Hessian hessian = Hessian::differences;
 };
 
-/// Ipopt (limited-memory Hessian, exact first derivatives) from x0. The returned point is
+/// Ipopt (exact first derivatives; the Hessian as RefineOptions::hessian says) from x0. The returned point is
 /// the best feasible iterate seen (never worse than x0 if x0 was feasible: then x0 itself).
 /// Rethrows an exception from evaluate().
 NlpResult ipopt_refine(NlpProblem& problem, const std::vector<double>& x0, const RefineOptions& options);

@@ -32,7 +32,8 @@ struct SolveOptions {
   int threads = 2;                    ///< NLopt stages run in parallel; Ipopt is serialised
   int archive_samples = 4000;         ///< random stances per elbow branch and coordinate
   int global_evaluations = 600;       ///< NLopt budget per subproblem and branch, per coordinate
-  int refine_iterations = 60;         ///< Ipopt iterations per subproblem and branch
+  int polish_evaluations = 100;       ///< NLopt SLSQP budget per start of the global stage
+  int refine_iterations = 30;         ///< Ipopt iterations per subproblem (its best branch)
   /// Bound on the effective mass (kg) that keeps F_imp finite near singular postures
   /// (stance.hpp); nullopt for default_max_effective_mass().
   std::optional<double> max_effective_mass;
