@@ -12,12 +12,16 @@
 //            with one thread;
 //   nsga2    pagmo2's NSGA-II (when built with it) on the same stance coordinates, the elbow
 //            branch as an integer gene, with a penalised fitness (below), at the evaluation
-//            count solve() reports, and at solve()'s wall time.
+//            count solve() reports, and at solve()'s wall time; that front thinned to its
+//            best K points (greedy by hypervolume, with hindsight), since a staircase of more
+//            points holds more hypervolume; and, without hindsight, solve() asked for as many
+//            points as NSGA-II's population against NSGA-II for as long as that solve took.
 // Every hypervolume is measured with sawopt::hypervolume against ONE reference point per
 // problem, (F_imp = 0, w_ii = 1.1 x the largest w_ii among all fronts compared).
 //
 // Targets (the issue): sawopt >= 99.5 % of the dense front's hypervolume within 2 s of wall
-// time; sawopt more hypervolume than NSGA-II at equal wall time.
+// time; sawopt more hypervolume than NSGA-II at equal wall time (and equal points: K against
+// NSGA-II's best K, and a population's worth against the population).
 //
 // NSGA-II's fitness. pagmo's multi-objective algorithms take no nonlinear constraints, so
 // the problem is unconstrained by a penalty: a feasible stance scores (-F_imp, w_ii) (pagmo
@@ -364,6 +368,25 @@ int main(int argc, char** argv) {
                 by_evals.generations, by_time.generations, by_time.wall);
     rows.push_back({name, "nsga2 (equal evals)", by_evals.evaluations, by_evals.wall, by_evals.front});
     rows.push_back({name, "nsga2 (equal time)", by_time.evaluations, by_time.wall, by_time.front});
+    // Equal points without hindsight: solve() asked for as many points as NSGA-II's
+    // population, and NSGA-II for as long as that solve took.
+    double wall_many = 0;
+    Front many_front;
+    long many_evaluations = 0;
+    {
+      sawopt::SolveOptions many = opt;
+      many.points = kPopulation;
+      many.threads = 2;
+      const auto t = clock_type::now();
+      const sawopt::ParetoSet set = sawopt::solve(model, many);
+      wall_many = seconds_since(t);
+      many_evaluations = set.evaluations;
+      for (const auto& p : set.points) many_front.emplace_back(p.F_imp, p.w_ii);
+    }
+    const NsgaResult by_time_many = run_nsga2(space, 0, wall_many, static_cast<unsigned>(seed));
+    rows.push_back({name, "sawopt (K = pop.)", many_evaluations, wall_many, many_front});
+    rows.push_back({name, "nsga2 (time of that)", by_time_many.evaluations, by_time_many.wall,
+                    by_time_many.front});
 #endif
     // The best known front: the non-dominated union of every front above. Random sampling
     // misses thin parts of the front (the effective-mass ridge, w_ii -> 0 at the blade's
@@ -386,6 +409,7 @@ int main(int argc, char** argv) {
     // hindsight (greedy by hypervolume contribution): the fair comparison, and a generous one.
     rows.insert(rows.end() - 1, {name, "nsga2 (equal time, best K)", rows[3].evaluations,
                                  rows[3].wall, best_subset(rows[3].front, points, reference)});
+    // (rows: 0 dense, 1 sawopt, 2-3 NSGA-II, 4-5 K = population, 6 best K, 7 union)
 #endif
     for (Row& r : rows) r.hv = sawopt::hypervolume(r.front, reference);
     for (Row& r : rows) r.ratio = rows[0].hv > 0 ? r.hv / rows[0].hv : 0;
@@ -429,21 +453,26 @@ int main(int argc, char** argv) {
     verdicts.push_back(buf);
 #ifdef SAWOPT_HAVE_PAGMO
     const Row& t = rows[3];
-    const Row& tk = rows[4];
+    const Row& tk = rows[6];
     std::snprintf(buf, sizeof buf, "%-17s sawopt more hypervolume than NSGA-II at equal wall time and points (%zu vs %zu): %.6f vs %.6f  %s",
                   name, s.front.size(), tk.front.size(), s.hv, tk.hv, s.hv > tk.hv ? "PASS" : "FAIL");
     verdicts.push_back(buf);
     std::snprintf(buf, sizeof buf, "%-17s   (NSGA-II's whole population of %zu non-dominated points: %.6f, %s sawopt's %zu)",
                   name, t.front.size(), t.hv, s.hv > t.hv ? "below" : "above", s.front.size());
     verdicts.push_back(buf);
+    const Row& sm = rows[4];
+    const Row& tm = rows[5];
+    std::snprintf(buf, sizeof buf, "%-17s sawopt with %d points more hypervolume than NSGA-II in its time (%zu vs %zu points): %.6f vs %.6f  %s",
+                  name, kPopulation, sm.front.size(), tm.front.size(), sm.hv, tm.hv, sm.hv > tm.hv ? "PASS" : "FAIL");
+    verdicts.push_back(buf);
 #endif
     table.insert(table.end(), rows.begin(), rows.end());
   }
 
-  std::printf("%-17s %-20s %12s %9s %6s %14s %9s %9s\n", "problem", "method", "evaluations",
+  std::printf("%-17s %-26s %12s %9s %6s %14s %9s %9s\n", "problem", "method", "evaluations",
               "wall s", "points", "hypervolume", "vs dense", "vs best");
   for (const Row& r : table) {
-    std::printf("%-17s %-20s %12ld %9.3f %6zu %14.6f %8.2f%% %8.2f%%\n", r.problem.c_str(),
+    std::printf("%-17s %-26s %12ld %9.3f %6zu %14.6f %8.2f%% %8.2f%%\n", r.problem.c_str(),
                 r.method.c_str(), r.evaluations, r.wall, r.front.size(), r.hv, 100 * r.ratio,
                 100 * r.ratio_best);
   }

@@ -434,9 +434,13 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
   // their points on the paper's single arm, whose front is flat over half its w_ii range
   // and nearly vertical over a tenth of it (README, Optimizer).
   const int levels = std::max(0, opt.points - 2);
+  // The rounds aim at a quarter more points than asked for, and the final filter keeps the
+  // `points` that hold the most hypervolume among them (step 4): choosing from more was
+  // measured to add 0.2 % of hypervolume on the single arm for 0.2 s.
+  const int extra = opt.points / 4;
   const int F_anchor_index = static_cast<int>(F_anchor - found.data());
   const int w_anchor_index = static_cast<int>(w_anchor - found.data());
-  found.reserve(found.size() + 3 + 2 * static_cast<size_t>(levels));  // F_anchor, w_anchor invalid now
+  found.reserve(found.size() + 3 + 3 * static_cast<size_t>(levels) + static_cast<size_t>(opt.points));  // F_anchor, w_anchor invalid now
   auto run_batch = [&](std::vector<Task> batch) {
     std::vector<Task> batch_chosen;
     std::vector<TaskResult> results = run_subproblems(batch, branches, evaluators, archives,
@@ -475,7 +479,7 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
       std::vector<Eigen::Vector2d> objectives;
       for (const Found& f : found) objectives.emplace_back(f.r.F, f.r.w);
       const std::vector<int> front = non_dominated(objectives);
-      if (front.size() < 2 || static_cast<int>(front.size()) >= opt.points) break;
+      if (front.size() < 2 || static_cast<int>(front.size()) >= opt.points + extra) break;
       const double F_range = found[front.back()].r.F - found[front.front()].r.F;
       const double w_range = found[front.back()].r.w - found[front.front()].r.w;
       if (!(F_range > 0) || !(w_range > 0)) break;
@@ -499,7 +503,7 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
       // gap's rectangle into k + 1, leaving about area / (k + 1) of it uncovered, so the next
       // level of a gap that has k is worth area / ((k + 1) (k + 2)).
       const int batch_size =
-          std::min({kBatch, opt.points - static_cast<int>(front.size()), budget - level});
+          std::min({kBatch, opt.points + extra - static_cast<int>(front.size()), budget - level});
       std::vector<int> share(gaps.size(), 0);
       for (int t = 0; t < batch_size; ++t) {
         size_t best = 0;

@@ -3,12 +3,13 @@
 // redundancy and the contact location, under joint limits, workspace and tool-angle bounds.
 //
 // Method (README, "Optimizer"): epsilon-constraint scalarisation, which reaches non-convex
-// parts of the front. Both anchors first (best F_imp alone; least w_ii alone), then
-// `points - 2` levels of w_ii evenly between them, each "maximise F_imp s.t. w_ii <= eps".
-// Every subproblem, on every elbow branch: a seeded random archive gives starts, NLopt's
-// GN_DIRECT_L searches globally on the exact-penalty objective, Ipopt refines with exact gradients from the better of
-// the two; then a non-dominance filter. Deterministic for a given seed, whatever the
-// thread count.
+// parts of the front. Both anchors first (best F_imp alone; least w_ii alone), their
+// lexicographic refinements, a few levels of w_ii evenly between them, then levels placed
+// where the front found so far leaves the largest hypervolume gaps. Every subproblem, on
+// every elbow branch: a seeded random archive gives starts, NLopt's GN_DIRECT_L searches
+// globally on the exact-penalty objective, NLopt's SLSQP polishes each start, Ipopt refines
+// the best with exact gradients; then a non-dominance filter. Deterministic for a given
+// seed, whatever the thread count.
 
 #include <atomic>
 #include <cstdint>
