@@ -278,15 +278,13 @@ std::vector<TaskResult> run_subproblems(std::vector<Task> subproblems, int branc
                                         const StopCondition& stop, std::vector<Task>& chosen,
                                         const std::function<void(int)>& report) {
   const int ns = static_cast<int>(subproblems.size());
+  const int threads = static_cast<int>(evaluators.size());
   std::vector<TaskResult> global(static_cast<size_t>(ns) * branches);
-  detail::parallel_for(ns * branches, static_cast<int>(evaluators.size()), [&](int i, int thread) {
-    Task t = subproblems[i / branches];
-    t.branch = static_cast<unsigned>(i % branches);
-    global[i] = global_stage(evaluators[thread], t, archives[t.branch], F_scale, w_scale, opt, stop);
-  });
   std::vector<TaskResult> out(ns);
   chosen = subproblems;
-  for (int k = 0; k < ns; ++k) {
+  // Subproblem k's best branch: the best feasible answer, else branch 0 (refined from
+  // DIRECT's least-penalised point); its evaluations and statuses are all branches'.
+  auto choose = [&](int k) {
     int best = -1;
     long evaluations = 0;
     for (int b = 0; b < branches; ++b) {
@@ -297,7 +295,7 @@ std::vector<TaskResult> run_subproblems(std::vector<Task> subproblems, int branc
       const TaskResult& c = global[k * branches + best];
       if (subproblems[k].goal == Goal::max_F_imp ? r.F > c.F : r.w < c.w) best = b;
     }
-    if (best < 0) best = 0;  // nothing feasible: refine branch 0 from DIRECT's point
+    if (best < 0) best = 0;
     out[k] = global[k * branches + best];
     out[k].evaluations = evaluations;
     chosen[k].branch = static_cast<unsigned>(best);
@@ -306,8 +304,28 @@ std::vector<TaskResult> run_subproblems(std::vector<Task> subproblems, int branc
       if (!r.nlopt_status.empty()) out[k].nlopt_statuses.push_back(r.nlopt_status);
       out[k].cut_short |= r.cut_short;
     }
+  };
+  auto global_of = [&](int i, int thread) {
+    Task t = subproblems[i / branches];
+    t.branch = static_cast<unsigned>(i % branches);
+    global[i] = global_stage(evaluators[thread], t, archives[t.branch], F_scale, w_scale, opt, stop);
+  };
+  if (ns >= threads) {
+    // A subproblem per item, its branches' global stages then its refinement: while one
+    // thread waits for Ipopt (serialised process-wide), the others run NLopt.
+    detail::parallel_for(ns, threads, [&](int k, int thread) {
+      for (int b = 0; b < branches; ++b) global_of(k * branches + b, thread);
+      choose(k);
+      refine_stage(evaluators[thread], chosen[k], F_scale, w_scale, opt, stop, out[k]);
+      report(thread);
+    });
+    return out;
   }
-  detail::parallel_for(ns, static_cast<int>(evaluators.size()), [&](int k, int thread) {
+  // Fewer subproblems than threads: the branches' global stages in parallel, then each
+  // refinement. (Either way every result depends on its subproblem only.)
+  detail::parallel_for(ns * branches, threads, global_of);
+  for (int k = 0; k < ns; ++k) choose(k);
+  detail::parallel_for(ns, threads, [&](int k, int thread) {
     refine_stage(evaluators[thread], chosen[k], F_scale, w_scale, opt, stop, out[k]);
     report(thread);
   });
