@@ -8,10 +8,9 @@
 # Each stage has its own build directory; a second run only rebuilds what changed.
 #   SAWOPT_BUILD_DIR  build directory (default: build; the others get -asan, -tsan, -fuzz)
 #   SAWOPT_JOBS       parallel build jobs (default: 2)
-#   SAWOPT_FULL=1     run stages 2-4 as well. They are opt-in until a clean-clone run of all
-#                     four stages has been verified on CI's machine (see README, Hardening);
-#                     the default is stage 1, the whole suite in Release.
-#   SAWOPT_QUICK=1    stop after stage 1 (the default; kept for compatibility)
+#   SAWOPT_QUICK=1    stop after stage 1 (the whole suite in Release), for a quick check
+# A clean clone runs all four stages in about 16 minutes on the 2-core machine with other
+# work running (README, Hardening), most of it compiling the three builds.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -21,8 +20,8 @@ t0=$SECONDS
 stage() { echo "==== test.sh: $* ($((SECONDS - t0)) s so far)" >&2; }
 
 # clang and libFuzzer too, for stage 4 (build.sh's own set-up is then a no-op).
-full=0
-if [ "${SAWOPT_FULL:-0}" = 1 ] && [ "${SAWOPT_QUICK:-0}" != 1 ]; then full=1; fi
+full=1
+if [ "${SAWOPT_QUICK:-0}" = 1 ]; then full=0; fi
 if [ "$full" = 1 ]; then bash scripts/setup.sh --with-fuzz; fi
 
 stage "1/4 build and test ($build_dir)"
@@ -42,10 +41,16 @@ sanitizer_build() {  # DIR SANITIZERS [extra cmake args...]
 stage "2/4 AddressSanitizer + UndefinedBehaviorSanitizer (${build_dir}-asan)"
 sanitizer_build "${build_dir}-asan" address,undefined -DCMAKE_CXX_FLAGS="-fno-sanitize-recover=undefined"
 cmake --build "${build_dir}-asan" -j"$jobs"
-ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1" \
-UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0" \
-  ctest --test-dir "${build_dir}-asan" --output-on-failure
+# The doctest binary in one process (CTest's one process per case would rebuild every
+# shared fixture, e.g. the fronts several cases check, under ASan: 4.5 minutes instead of
+# about 1), then the other CTest tests (the planner example; the install test is not
+# built with sanitizers).
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0"
+"${build_dir}-asan/tests/sawopt_tests"
+ctest --test-dir "${build_dir}-asan" --output-on-failure -R '^(example|install)\.'
+unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
 
 stage "3/4 ThreadSanitizer, threads* (${build_dir}-tsan)"
 sanitizer_build "${build_dir}-tsan" thread -DSAWOPT_BUILD_EXAMPLES=OFF

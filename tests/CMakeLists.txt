@@ -14,6 +14,15 @@ target_compile_definitions(sawopt_tests PRIVATE
   SAWOPT_CLI="$<TARGET_FILE:sawopt_cli>")
 add_dependencies(sawopt_tests sawopt_cli)
 doctest_discover_tests(sawopt_tests)
+# The headers every test file parses, compiled once: about 5 s of each file's 20-45 s at -O3
+# (measured on the 2-core machine), which a clean build (CI's, each sanitizer stage's) pays
+# once per file. main.cpp defines doctest's main before including it, so it goes without.
+option(SAWOPT_TEST_PCH "Precompile the test suite's common headers" ON)
+if(SAWOPT_TEST_PCH)
+  target_precompile_headers(sawopt_tests PRIVATE
+    <doctest/doctest.h> <Eigen/Dense> <nlohmann/json.hpp> <string> <vector> <filesystem>)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+endif()
 
 # ---- the installed package (issue 5) ----------------------------------------------------
 # Installs this build tree into a scratch prefix and builds tests/install/ (and examples/)
