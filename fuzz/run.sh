@@ -14,10 +14,10 @@ build_dir="${SAWOPT_FUZZ_BUILD_DIR:-build-fuzz}"
 seconds="${SAWOPT_FUZZ_SECONDS:-20}"
 bash scripts/setup.sh --with-fuzz
 
-# -O1 -g without NDEBUG: assertions stay on, since an assertion failing on a user's file is
-# a bug too. The CLI, the tests and the benchmarks are not needed here.
+# -O1 -g1 (line tables) without NDEBUG: assertions stay on, since an assertion failing on a
+# user's file is a bug too. The CLI, the tests and the benchmarks are not needed here.
 cmake -S . -B "$build_dir" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_CXX_FLAGS="-fno-sanitize-recover=undefined" \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCMAKE_CXX_FLAGS="-fno-sanitize-recover=undefined" \
   -DSAWOPT_FUZZ=ON -DSAWOPT_SANITIZE=address,undefined \
   -DSAWOPT_BUILD_TESTS=OFF -DSAWOPT_BUILD_BENCH=OFF -DSAWOPT_BUILD_EXAMPLES=OFF >/dev/null
 cmake --build "$build_dir" -j"${SAWOPT_JOBS:-2}" --target sawopt_fuzz_targets

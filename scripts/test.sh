@@ -29,12 +29,12 @@ bash scripts/build.sh
 ctest --test-dir "$build_dir" --output-on-failure
 if [ "$full" != 1 ]; then exit 0; fi
 
-# Sanitizer builds: -O1 -g and no NDEBUG, so that assertions (ours and Eigen's bounds
-# checks) are on as well; no benchmarks.
+# Sanitizer builds: -O1 -g1 (line tables) and no NDEBUG, so that assertions (ours and
+# Eigen's bounds checks) are on as well; no benchmarks.
 sanitizer_build() {  # DIR SANITIZERS [extra cmake args...]
   local dir="$1" sanitizers="$2"
   shift 2
-  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+  cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" \
     -DSAWOPT_SANITIZE="$sanitizers" -DSAWOPT_BUILD_BENCH=OFF "$@" >/dev/null
 }
 

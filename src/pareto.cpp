@@ -438,19 +438,18 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
   }
 
   // ---- 3. the front between the anchors ---------------------------------------------------
-  // First the lexicographic anchors, the best F_imp at the least w_ii and the least w_ii at
-  // the best F_imp (many stances may share one anchor value: e.g. w_ii = 0 for one arm hit
-  // at the saw's centre of percussion about the wrist; the filter then drops the weaker
-  // anchor), each started from its anchor, with a few levels of w_ii evenly between the
-  // anchors. Then the rest of the levels where they add most: the front found so far, in
-  // normalised objectives, leaves a gap between each two neighbours, the rectangle of points
-  // that would dominate neither and add hypervolume; the largest gaps are split, kBatch at a
-  // time, by a level at the middle of the gap's longer side ("maximise F_imp s.t. w_ii <= mid"
-  // started from the gap's left end, or "minimise w_ii s.t. F_imp >= mid" from its right
-  // end). A level that brings nothing into its gap shows that half of the gap empty, and the
-  // gap shrinks to the other half. Evenly spaced levels alone were measured to waste most of
-  // their points on the paper's single arm, whose front is flat over half its w_ii range
-  // and nearly vertical over a tenth of it (README, Optimizer).
+  // (README, Optimizer.) First the lexicographic anchor at the least w_ii, from that anchor
+  // (many stances may share the least w_ii: w_ii = 0 for one arm hit at the saw's centre of
+  // percussion about the wrist; the filter then drops the weaker anchor), with a quarter of
+  // the levels evenly spaced in w_ii. Then the other levels where they add most: between
+  // each two neighbours of the front found so far lies a gap, the rectangle of points that
+  // would add hypervolume; batches of kBatch levels go to the gaps by worth, each an even
+  // split of its gap's longer normalised side ("maximise F_imp s.t. w_ii <= eps" or
+  // "minimise w_ii s.t. F_imp >= eps"), started from both ends of the gap. Levels that bring
+  // nothing into their gap show that part of it empty, and it shrinks. Last the
+  // lexicographic anchor at the best F_imp. Evenly spaced levels alone were measured to
+  // waste most of their points on the paper's single arm, whose front is nearly flat over
+  // half its w_ii range and nearly vertical over a tenth of it.
   const int levels = std::max(0, opt.points - 2);
   // The rounds aim at a quarter more points than asked for, and the final filter keeps the
   // `points` that hold the most hypervolume among them (step 4): choosing from more was
@@ -458,7 +457,9 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
   const int extra = opt.points / 4;
   const int F_anchor_index = static_cast<int>(F_anchor - found.data());
   const int w_anchor_index = static_cast<int>(w_anchor - found.data());
-  found.reserve(found.size() + 3 + 3 * static_cast<size_t>(levels) + static_cast<size_t>(opt.points));  // F_anchor, w_anchor invalid now
+  // Room for every task below (-3, the levels, the budget's, -4, -5), so that references
+  // into `found` stay valid; F_anchor and w_anchor are not used after this.
+  found.reserve(found.size() + 3 + 3 * static_cast<size_t>(levels));
   auto run_batch = [&](std::vector<Task> batch) {
     std::vector<Task> batch_chosen;
     std::vector<TaskResult> results = run_subproblems(batch, branches, evaluators, archives,
