@@ -326,12 +326,19 @@ NlpResult ipopt_refine(NlpProblem& problem, const std::vector<double>& x0,
     throw std::invalid_argument("ipopt_refine: x0 has " + std::to_string(x0.size()) +
                                 " entries, the problem " + std::to_string(n));
 
-  Ipopt::SmartPtr<Refinement> refinement = new Refinement(problem, x0, options);
-  refinement->evaluate_start();
+  Ipopt::SmartPtr<Refinement> start = new Refinement(problem, x0, options);
+  start->evaluate_start();
 
+  const std::lock_guard<std::mutex> lock(ipopt_mutex);
+  // The application keeps a reference to the last problem it solved until the next solve
+  // releases it, from whatever thread that runs in, and Ipopt's reference counts are not
+  // atomic (ThreadSanitizer found the race). So every reference count change of a problem
+  // handed to Ipopt happens under the lock: `refinement`, declared after the lock, goes
+  // before it on every way out of this function.
+  Ipopt::SmartPtr<Refinement> refinement = start;
+  start = nullptr;
   std::string status;
   {
-    const std::lock_guard<std::mutex> lock(ipopt_mutex);
     // One application for the process, made on first use and kept: constructing one
     // registers Ipopt's hundreds of options, which cost more than a whole refinement of a
     // 4-coordinate stance (measured with perf on `sawopt solve`: option registration and
@@ -367,7 +374,7 @@ NlpResult ipopt_refine(NlpProblem& problem, const std::vector<double>& x0,
     status = status_name(code);
   }
   refinement->rethrow_if_failed();
-  return refinement->result(std::move(status));
+  return refinement->result(std::move(status));  // copied before `refinement` goes
 }
 
 }  // namespace sawopt

@@ -12,6 +12,12 @@ target_compile_definitions(sawopt_tests PRIVATE
   SAWOPT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SAWOPT_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   SAWOPT_CLI="$<TARGET_FILE:sawopt_cli>")
+# GCC 12 at -O3 warns that building a std::string by concatenation overflows a 16-byte
+# buffer (its small-string storage): a false positive of -Wstringop-overflow on libstdc++'s
+# own code, seen only in test files that build long strings.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(sawopt_tests PRIVATE -Wno-stringop-overflow)
+endif()
 add_dependencies(sawopt_tests sawopt_cli)
 doctest_discover_tests(sawopt_tests)
 # The headers every test file parses, compiled once: about 5 s of each file's 20-45 s at -O3
