@@ -9,8 +9,8 @@
 #   SAWOPT_BUILD_DIR  build directory (default: build; the others get -asan, -tsan, -fuzz)
 #   SAWOPT_JOBS       parallel build jobs (default: 2)
 #   SAWOPT_QUICK=1    stop after stage 1 (the whole suite in Release), for a quick check
-# A clean clone runs all four stages in about 16 minutes on the 2-core machine with other
-# work running (README, Hardening), most of it compiling the three builds.
+# A clean clone runs all four stages in about 18 minutes on the 2-core machine (1094 s,
+# README, Hardening), most of it compiling the four builds.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
