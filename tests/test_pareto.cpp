@@ -282,6 +282,24 @@ TEST_CASE("optimizer: every point of the dual-arm front is feasible, as reported
   check_front(paper_model(true), set);
 }
 
+TEST_CASE("optimizer: the front holds the points asked for") {
+  // Levels that bring nothing do not count (README, Optimizer): on the paper's problems,
+  // whose fronts are continuous enough, the front has exactly `points` points, all
+  // feasible and mutually non-dominated. (Evenly spaced levels gave 10 of 25 on the single
+  // arm.)
+  for (bool dual : {false, true}) {
+    for (int points : {8, 25}) {
+      CAPTURE(dual);
+      CAPTURE(points);
+      SolveOptions o;
+      o.points = points;
+      const ParetoSet set = sawopt::solve(paper_model(dual), o);
+      check_front(paper_model(dual), set);
+      CHECK(set.points.size() == static_cast<size_t>(points));
+    }
+  }
+}
+
 namespace {
 
 struct Dense {
