@@ -606,26 +606,13 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
       }
     }
   }
-  // One point per subproblem: the best over the elbow branches.
-  std::vector<const Found*> chosen;
-  for (const Found& f : found) {
-    auto same = std::find_if(chosen.begin(), chosen.end(),
-                             [&](const Found* c) { return c->t.level == f.t.level; });
-    const bool better_w = f.t.goal == Goal::min_w_ii;
-    if (same == chosen.end()) {
-      chosen.push_back(&f);
-    } else if (better_w ? f.r.w < (*same)->r.w : f.r.F > (*same)->r.F) {
-      *same = &f;
-    }
-  }
-
   // ---- 4. verify every point through evaluate(), then the non-dominance filter ----------
   Workspace ws(model);
   StanceEvaluator& ev = evaluators[0];
   std::vector<ParetoPoint> candidates;
   std::vector<Eigen::Vector2d> objectives;
-  for (const Found* fp : chosen) {
-    const Found& f = *fp;
+  // (One answer per subproblem already, from its best elbow branch: run_subproblems.)
+  for (const Found& f : found) {
     ParetoPoint p;
     ev.posture(f.r.x.data(), f.t.branch, p.q, p.blade);
     const Evaluation& e = evaluate(model, ws, p.q, p.blade);

@@ -24,6 +24,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "test_files.hpp"
+
 #include "../fuzz/harness.hpp"
 #include "sawopt/problem_io.hpp"
 
@@ -36,28 +38,15 @@
 
 namespace {
 
+using sawopt::test::read_text;
+using sawopt::test::shell_quote;
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 const fs::path kSource = SAWOPT_SOURCE_DIR;
 const fs::path kCorpus = kSource / "tests" / "bad";
 constexpr int kTimeoutSeconds = 20;
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) {
-    if (c == '\'') out += "'\\''";
-    else out += c;
-  }
-  return out + "'";
-}
 
 // A scratch copy of the corpus and of problems/, made once per test process and removed at
 // exit; the cases generated at run time live only there.

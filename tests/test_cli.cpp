@@ -22,6 +22,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "test_files.hpp"
+
 #include "sawopt/evaluation.hpp"
 #include "sawopt/feasibility.hpp"
 #include "sawopt/model.hpp"
@@ -40,6 +42,10 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+
+using sawopt::test::read_text;
+using sawopt::test::write_text;
+using sawopt::test::shell_quote;
 
 const fs::path kSource = SAWOPT_SOURCE_DIR;
 const std::string kUsageHint = "Run with --help for more information.\n";
@@ -69,29 +75,7 @@ fs::path temp_dir() {
   return d;
 }
 
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_text(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-  REQUIRE(out.good());
-}
-
 json read_json(const fs::path& p) { return json::parse(read_text(p)); }
-
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) {
-    if (c == '\'') out += "'\\''";
-    else out += c;
-  }
-  return out + "'";
-}
 
 struct Run {
   int code = -1;

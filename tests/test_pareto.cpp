@@ -33,6 +33,8 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "test_files.hpp"
+
 #include "sawopt/evaluation.hpp"
 #include "sawopt/feasibility.hpp"
 #include "sawopt/model.hpp"
@@ -645,16 +647,7 @@ TEST_CASE("optimizer: joint limits that cannot be met are infeasible, and named"
   CHECK(set.message.find(": limits cannot be met (least violation ") != std::string::npos);
 }
 
-namespace {
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-}  // namespace
+using sawopt::test::read_text;
 
 TEST_CASE("optimizer: the CLI exits 3 on an infeasible problem, with the message on stderr") {
   const fs::path dir = fs::temp_directory_path() /

@@ -18,6 +18,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "test_files.hpp"
+
 #include "sawopt/error.hpp"
 #include "sawopt/evaluation.hpp"
 #include "sawopt/model.hpp"
@@ -33,19 +35,14 @@ using nlohmann::json;
 
 namespace {
 
+using sawopt::test::read_text;
+
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() /
                      ("sawopt-test-report-" + std::to_string(::getpid()) + "-" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 std::string logic_error_of(const json& doc) {

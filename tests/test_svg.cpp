@@ -26,6 +26,8 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "test_files.hpp"
+
 #include "sawopt/error.hpp"
 #include "sawopt/evaluation.hpp"
 #include "sawopt/geometry.hpp"
@@ -49,6 +51,10 @@ using sawopt::Model;
 
 namespace {
 
+using sawopt::test::read_text;
+using sawopt::test::write_text;
+using sawopt::test::shell_quote;
+
 const fs::path kSource = SAWOPT_SOURCE_DIR;
 
 fs::path temp_dir() {
@@ -69,28 +75,6 @@ fs::path temp_dir() {
   fs::path d = root / std::to_string(counter++);
   fs::create_directories(d);
   return d;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_text(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary);
-  out << text;
-  REQUIRE(out.good());
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (const char c : s) {
-    if (c == '\'') out += "'\\''";
-    else out += c;
-  }
-  return out + "'";
 }
 
 int shell(const std::string& cmd) {
