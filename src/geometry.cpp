@@ -1,5 +1,6 @@
 #include "sawopt/geometry.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -13,10 +14,15 @@ ImpulseGeometry impulse_geometry(const Model& model, const Evaluation& ev, int s
   g.internal.assign(jn, Eigen::Matrix2Xd(2, samples));
   const TaskSpec& task = model.problem().task;
   const double e = task.restitution;
+  // u^T A u is >= 0 in exact arithmetic, but where A is (nearly) singular, a direction in
+  // which the contact point cannot move, rounding can make it 0 or negative (fuzzing found
+  // a light saw whose ellipse had NaN radii). The floor, 1e-12 of A's trace, caps the
+  // radius there at a large finite value; elsewhere it changes nothing.
+  const double uAu_floor = 1e-12 * std::max(ev.A_W.trace(), 1e-300);
   for (int k = 0; k < samples; ++k) {
     const double t = 2 * std::numbers::pi * k / samples;
     const Eigen::Vector2d u(std::cos(t), std::sin(t));
-    const double uAu = u.dot(ev.A_W * u);
+    const double uAu = std::max(u.dot(ev.A_W * u), uAu_floor);
     g.dynamic_ellipse.col(k) = u / std::sqrt(uAu);
     double chip = 0;
     if (task.chip) {
