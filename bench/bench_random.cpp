@@ -7,14 +7,14 @@
 //
 // Problems (seeded; problem i has arms 1 + i mod 3): 2 to 4 links per arm of random lengths,
 // masses and off-axis centres of mass, bases at random positions and angles, a random tool,
-// blade and cutting direction, a chip on about half of them, and, when the problem format
-// has joint-rate limits, a max_rate on every joint of every odd-numbered problem. Each is
-// built around a random posture that closes (tests/reference/random_problems.hpp): joint
-// limits, the workspace box and the tool-angle range are drawn around that posture, and the
-// problem is kept only if that posture is a feasible stance of the optimizer (every g <= 0
-// at its stance coordinates, effective mass at most 80 % of the bound) and, with rate
-// limits, if its stroke is feasible: the rate limits are scaled so that the posture's least
-// peak-rate ratio (Evaluation::stroke) is 1/1.25 to 1/2.
+// blade and cutting direction, a chip on about half of them, and a max_rate on every joint
+// of every odd-numbered problem. Each is built around a random posture that closes
+// (tests/reference/random_problems.hpp): joint limits, the workspace box and the tool-angle
+// range are drawn around that posture, and the problem is kept only if that posture is a
+// feasible stance of the optimizer (every g <= 0 at its stance coordinates, effective mass
+// at most 80 % of the bound) and, with rate limits, if its stroke is feasible: the rate
+// limits are scaled so that the posture's least peak-rate ratio (Evaluation::stroke) is
+// 1/1.25 to 1/2.
 //
 // Per problem:
 //   solve      solve() with SolveOptions{} (25 points, two threads), timed alone;
@@ -90,34 +90,16 @@ constexpr int kPoints = 25;
 constexpr double kShortfallTarget = 0.002;
 constexpr double kRatioTarget = 0.995;
 
-// ---- rate limits, where the problem format has them ------------------------------------
-
-template <class J>
-constexpr bool kHasMaxRate = requires(J joint) { joint.max_rate = 1.0; };
-
-template <class J>
-void set_max_rate(J& joint, double rate) {
-  if constexpr (kHasMaxRate<J>) joint.max_rate = rate;
-}
+// ---- rate limits ---------------------------------------------------------------------
 
 // The stroke's least peak joint-rate ratio (max_j |qdot_j| / max_rate_j at the best free
-// rates; <= 1 is feasible) of an evaluation, when evaluate() reports it.
-template <class E>
-std::optional<double> stroke_ratio(const E& e) {
-  if constexpr (requires { e.stroke.peak_rate_ratio; e.stroke.possible; e.stroke.computed; }) {
-    if (!e.stroke.computed) return std::nullopt;
-    if (!e.stroke.possible) return INFINITY;  // no stroke moves the contact point along n
-    return e.stroke.peak_rate_ratio;
-  } else {
-    return std::nullopt;
-  }
+// rates; <= 1 is feasible) of an evaluation: nullopt when evaluate() did not compute it,
+// infinity when no stroke moves the contact point along n.
+std::optional<double> stroke_ratio(const sawopt::Evaluation& e) {
+  if (!e.stroke.computed) return std::nullopt;
+  if (!e.stroke.possible) return INFINITY;
+  return e.stroke.peak_rate_ratio;
 }
-
-template <class E>
-constexpr bool kHasStroke = requires(const E& e) { stroke_ratio(e).value(); e.stroke; };
-
-// Rate limits are drawn when the problem format has them and evaluate() reports the stroke.
-constexpr bool kRatesAvailable = kHasMaxRate<sawopt::JointSpec> && kHasStroke<sawopt::Evaluation>;
 
 // ---- the random problems ----------------------------------------------------------------
 
@@ -204,7 +186,7 @@ BenchProblem make_problem(std::mt19937_64& rng, int arms, bool rates) {
       b.chip = p.task.chip.has_value();
       for (int a = 0; a < model.num_arms(); ++a)
         b.links += (a ? "+" : "") + std::to_string(model.num_links(a));
-      if (rates && kRatesAvailable) {
+      if (rates) {
         // Rates of the same order on every joint, then one common scale that makes the
         // posture's least peak-rate ratio 1/1.25 .. 1/2 (the ratio is inversely
         // proportional to a common scale of the limits).
@@ -212,7 +194,7 @@ BenchProblem make_problem(std::mt19937_64& rng, int arms, bool rates) {
         for (sawopt::ArmSpec& arm : p.arms)
           for (sawopt::JointSpec& joint : arm.joints) {
             base.push_back(uniform(rng, 1.0, 4.0));
-            set_max_rate(joint, base.back());
+            joint.max_rate = base.back();
           }
         const sawopt::Model rated(p);
         sawopt::Data rated_data(rated);
@@ -221,7 +203,7 @@ BenchProblem make_problem(std::mt19937_64& rng, int arms, bool rates) {
         const double scale = *rho * uniform(rng, 1.25, 2.0);
         int k = 0;
         for (sawopt::ArmSpec& arm : p.arms)
-          for (sawopt::JointSpec& joint : arm.joints) set_max_rate(joint, base[k++] * scale);
+          for (sawopt::JointSpec& joint : arm.joints) joint.max_rate = base[k++] * scale;
         const sawopt::Model scaled(p);
         sawopt::Data scaled_data(scaled);
         const sawopt::Evaluation& es = sawopt::evaluate(scaled, scaled_data, c.q, c.s);
@@ -638,11 +620,9 @@ int main(int argc, char** argv) {
   const char* nsga = "no NSGA-II (built without pagmo2)";
 #endif
   std::printf("bench_random: %d problems, seed %llu; solve() with %d points against a reference "
-              "of %d solve() seeds at %gx the budgets and %s; rate limits %s\n\n",
+              "of %d solve() seeds at %gx the budgets and %s; rate limits on the odd-numbered problems\n\n",
               problems, static_cast<unsigned long long>(seed), kPoints, reference_seeds,
-              factor, nsga,
-              kRatesAvailable ? "on the odd-numbered problems"
-                              : "not drawn (JointSpec::max_rate or Evaluation::stroke missing)");
+              factor, nsga);
   std::vector<Result> results;
   for (int i = 0; i < problems; ++i) {
     if ((only >= 0 && i != only) || i < first) continue;

@@ -265,7 +265,9 @@ TEST_CASE("stroke: random mechanisms, the kinematics and the least peak ratio by
   MESSAGE(checked << " random mechanisms checked, " << with_free_directions
                   << " with free stroke directions");
   CHECK(checked >= 30);
-  CHECK(with_free_directions >= 15);
+  // Every arm has at least 3 joints and omega is free: 3 equations per arm leave at least
+  // one free direction in every case, so every case went through the search above.
+  CHECK(with_free_directions == checked);
 }
 
 TEST_CASE("stroke: the optimizer's stroke rows agree with evaluate()'s least peak ratio") {

@@ -104,6 +104,25 @@ void stance_to_posture(const StanceSpace& space, const T* x, const Eigen::Vector
   }
 }
 
+// The inverse of J_dep = [(u_0, 1) (u_1, 1) (u_2, 1)], the columns of an arm's last three
+// joints in its velocity equations (u_i = z x (p_WC - p_i)), by the adjugate: inv = adj / det.
+// Returns det; inv is left untouched when det is 0.
+template <class T>
+T dependent_joints_inverse(const V2<T> (&u)[3], T (&inv)[3][3]) {
+  const T J[3][3] = {{u[0].x, u[1].x, u[2].x}, {u[0].y, u[1].y, u[2].y}, {T(1.0), T(1.0), T(1.0)}};
+  const T det = J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) -
+                J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
+                J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
+  if (value(det) == 0.0) return det;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) {
+      const int r1 = (c + 1) % 3, r2 = (c + 2) % 3, c1 = (r + 1) % 3, c2 = (r + 2) % 3;
+      inv[r][c] = (J[r1][c1] * J[r2][c2] - J[r1][c2] * J[r2][c1]) / det;
+    }
+  }
+  return det;
+}
+
 // The stroke's rate rows of every arm (stance.hpp) into g_rate (kRateConstraintsPerArm per
 // arm), from the joint positions and the contact point of the kernel's forward kinematics.
 // Arm a's last three joints solve J_dep qdot_dep = (speed n, omega) - J_lead rdot at the
@@ -129,20 +148,14 @@ void stroke_rows(const StanceSpace& space, const T* x, int shift, const Buffers<
       rhs[1] = rhs[1] - rdot[k] * col.y;
       rhs[2] = rhs[2] - rdot[k];
     }
-    // Columns of J_dep: (u_i, 1) with u_i = z x (p_WC - p_i); Cramer's rule.
+    // qdot_dep = J_dep^-1 rhs.
     V2<T> u[3];
     for (int i = 0; i < 3; ++i) u[i] = perp(p_WC - b.p_joint[jo + n - 2 + i]);
-    auto det3 = [](const T* c0, const T* c1, const T* c2) {
-      return c0[0] * (c1[1] * c2[2] - c1[2] * c2[1]) - c1[0] * (c0[1] * c2[2] - c0[2] * c2[1]) +
-             c2[0] * (c0[1] * c1[2] - c0[2] * c1[1]);
-    };
-    const T cols[3][3] = {{u[0].x, u[0].y, T(1.0)}, {u[1].x, u[1].y, T(1.0)}, {u[2].x, u[2].y, T(1.0)}};
-    const T det = det3(cols[0], cols[1], cols[2]);
+    T inv[3][3];
+    dependent_joints_inverse(u, inv);
     T* ga = g_rate + kRateConstraintsPerArm * a;
     for (int i = 0; i < 3; ++i) {
-      const T* c[3] = {cols[0], cols[1], cols[2]};
-      c[i] = rhs;
-      const T qdot = det3(c[0], c[1], c[2]) / det;
+      const T qdot = inv[i][0] * rhs[0] + inv[i][1] * rhs[1] + inv[i][2] * rhs[2];
       const auto& max_rate = pb.arms[a].joints[n - 2 + i].max_rate;
       if (max_rate) {
         ga[2 * i] = qdot / *max_rate - 1.0;
@@ -430,25 +443,10 @@ bool StanceEvaluator::fit_stroke(double* x, unsigned branch) {
   for (int a = 0; a < model.num_arms(); ++a) {
     const int n = model.num_links(a), jo = model.joint_offset(a);
     const int lead0 = (omega_free ? 1 : 0) + space_->redundant_offset(a) - 4;  // rdot's index in z
-    // J_dep's columns (u_i, 1), its inverse by the adjugate.
-    double J[3][3];
-    for (int i = 0; i < 3; ++i) {
-      const V2<double> u = perp(p_WC - im.real.p_joint[jo + n - 2 + i]);
-      J[0][i] = u.x;
-      J[1][i] = u.y;
-      J[2][i] = 1.0;
-    }
-    const double det = J[0][0] * (J[1][1] * J[2][2] - J[1][2] * J[2][1]) -
-                       J[0][1] * (J[1][0] * J[2][2] - J[1][2] * J[2][0]) +
-                       J[0][2] * (J[1][0] * J[2][1] - J[1][1] * J[2][0]);
-    if (!(std::abs(det) > 1e-300)) return false;
+    V2<double> u[3];
+    for (int i = 0; i < 3; ++i) u[i] = perp(p_WC - im.real.p_joint[jo + n - 2 + i]);
     double inv[3][3];
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) {
-        const int r1 = (c + 1) % 3, r2 = (c + 2) % 3, c1 = (r + 1) % 3, c2 = (r + 2) % 3;
-        inv[r][c] = (J[r1][c1] * J[r2][c2] - J[r1][c2] * J[r2][c1]) / det;
-      }
-    }
+    if (!(std::abs(dependent_joints_inverse(u, inv)) > 1e-300)) return false;
     const double rhs0[3] = {speed * pb.task.n_W.x(), speed * pb.task.n_W.y(),
                             omega_free ? 0.0 : *pb.task.tool_rate};
     for (int i = 0; i < 3; ++i) {

@@ -17,8 +17,7 @@ struct StrokeScratch {
   Eigen::MatrixXd E;                 // 3N x U
   Eigen::VectorXd b;                 // 3N
   Eigen::JacobiSVD<Eigen::MatrixXd> svd;
-  Eigen::VectorXd u0, Utb, u;        // U, min(3N, U), U
-  Eigen::MatrixXd null_space;        // U x U (the first d columns in use)
+  Eigen::VectorXd u0, u;             // U
   Eigen::VectorXd c, w, z;           // rows of the minimax program, its variables
   Eigen::MatrixXd B;                 // J x U
   detail::MinimaxSolver minimax;
