@@ -31,4 +31,13 @@ struct ImpulseGeometry {
 /// (as for an Evaluation filled through a Data of another model).
 ImpulseGeometry impulse_geometry(const Model& model, const Evaluation& evaluation, int samples);
 
+/// The area enclosed by the closed polygon whose vertices are the columns of `curve` (in
+/// order, the last joined back to the first), by the shoelace formula
+/// A = |sum_k (x_k y_{k+1} - x_{k+1} y_k)| / 2: the absolute value, so either orientation
+/// gives the same area. For a curve of ImpulseGeometry (N s per m/s, i.e. kg) the area is in
+/// kg^2; the polygon through K samples of a smooth convex curve falls short of the curve's
+/// area by O(1/K^2). A curve that crosses itself gets the net of its signed lobes. Throws
+/// sawopt::ArgumentError when curve has fewer than 3 columns or a non-finite entry.
+double enclosed_area(const Eigen::Matrix2Xd& curve);
+
 }  // namespace sawopt

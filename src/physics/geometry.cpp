@@ -51,4 +51,24 @@ ImpulseGeometry impulse_geometry(const Model& model, const Evaluation& ev, int s
   return g;
 }
 
+double enclosed_area(const Eigen::Matrix2Xd& curve) {
+  constexpr const char* kFunction = "sawopt::enclosed_area";
+  if (curve.cols() < 3) {
+    detail::throw_argument(kFunction, "curve must have at least 3 columns (vertices), got " +
+                                          std::to_string(curve.cols()));
+  }
+  for (Eigen::Index k = 0; k < curve.cols(); ++k) {
+    detail::check_finite(kFunction, "curve", curve(0, k));
+    detail::check_finite(kFunction, "curve", curve(1, k));
+  }
+  // Shoelace: twice the signed area is the sum of the cross products of consecutive vertices.
+  double twice_signed = 0;
+  const Eigen::Index n = curve.cols();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Eigen::Index next = (k + 1) % n;
+    twice_signed += curve(0, k) * curve(1, next) - curve(0, next) * curve(1, k);
+  }
+  return 0.5 * std::abs(twice_signed);
+}
+
 }  // namespace sawopt
