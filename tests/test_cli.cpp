@@ -26,6 +26,7 @@
 
 #include "sawopt/evaluation.hpp"
 #include "sawopt/feasibility.hpp"
+#include "sawopt/geometry.hpp"
 #include "sawopt/model.hpp"
 #include "sawopt/posture.hpp"
 #include "sawopt/problem_io.hpp"
@@ -680,4 +681,77 @@ TEST_CASE("cli: evaluate reproduces the shared reference cases through the loade
     ++n;
   }
   CHECK(n == static_cast<int>(cases.size()));
+}
+
+// The area of a curve sampled at the directions t_k = 2 pi k / K about the origin (as the
+// external curve is), as the sum of its circular sectors, r_k^2 (2 pi / K) / 2: a route apart
+// from the shoelace formula that converges to the same area of a star-shaped curve.
+double sector_area(const Eigen::Matrix2Xd& curve) {
+  double sum = 0;
+  for (Eigen::Index k = 0; k < curve.cols(); ++k) sum += curve.col(k).squaredNorm();
+  return 0.5 * sum * 2 * M_PI / static_cast<double>(curve.cols());
+}
+
+TEST_CASE("cli: compare reports the knee, the curves' areas and their ratios, checked against the library") {
+  const Run r = run({"compare", "problems/paper-single-arm.json", "problems/paper-dual-arm.json",
+                     "--at", "0.5", "-0.3", "--at", "0.3", "-0.1"});
+  REQUIRE(r.code == 0);
+  const json doc = json::parse(r.out);
+  check_all_finite(doc);
+  REQUIRE(doc.at("points").size() == 2);
+  const sawopt::Model single(sawopt::load_problem(kSource / "problems/paper-single-arm.json"));
+  const sawopt::Model dual(sawopt::load_problem(kSource / "problems/paper-dual-arm.json"));
+  const json& p = doc["points"][0];
+  REQUIRE(p["a"]["reachable"] == true);
+  REQUIRE(p["b"]["reachable"] == true);
+  for (const auto& [side, model] : {std::pair<const char*, const sawopt::Model*>{"a", &single},
+                                    {"b", &dual}}) {
+    INFO(side);
+    const json& s = p[side];
+    // The knee lies on the cell's front, between its two ends.
+    CHECK(s["knee"]["F_imp"].get<double>() <= s["best_F_imp"]["F_imp"].get<double>() * (1 + 1e-12));
+    CHECK(s["knee"]["F_imp"].get<double>() >= s["least_w_ii"]["F_imp"].get<double>() * (1 - 1e-12));
+    CHECK(s["knee"]["w_ii"].get<double>() >= s["least_w_ii"]["w_ii"].get<double>() * (1 - 1e-12));
+    // The areas are those of the best-F_imp posture's curves, in the order arm then joint.
+    const sawopt::Posture posture =
+        sawopt::parse_posture(s["best_F_imp"]["posture"], model->problem(), "<compare>");
+    sawopt::Data data(*model);
+    const sawopt::Evaluation& ev = sawopt::evaluate(*model, data, posture.q, posture.blade);
+    REQUIRE(ev.status == sawopt::EvalStatus::ok);
+    const sawopt::ImpulseGeometry g = sawopt::impulse_geometry(*model, ev, 4 * 2880);
+    const json& areas = s["impulse_areas"];
+    CHECK(areas["samples"] == 2880);
+    CHECK(near(areas["external"].get<double>(), sector_area(g.external), 3e-5));
+    REQUIRE(areas["internal"].size() == static_cast<std::size_t>(model->num_joints()));
+    double largest = 0;
+    for (int j = 0; j < model->num_joints(); ++j) {
+      const json& a = areas["internal"][j];
+      CHECK(a["arm"].get<std::string>() + "/" + a["joint"].get<std::string>() == model->joint_label(j));
+      // internal[j] is the linear image S_j (-external): its area is |det S_j| times.
+      const Eigen::Matrix2d S_j = ev.S.middleRows<2>(2 * j);
+      CHECK(near(a["area"].get<double>(), std::abs(S_j.determinant()) * areas["external"].get<double>(),
+                 1e-9, 1e-12 * areas["external"].get<double>()));
+      largest = std::max(largest, a["area"].get<double>());
+    }
+    CHECK(areas["internal_largest"].get<double>() == largest);
+  }
+  const json& ratio = p["area_ratio_b_over_a"];
+  CHECK(near(ratio["external"].get<double>(), p["b"]["impulse_areas"]["external"].get<double>() /
+                                                  p["a"]["impulse_areas"]["external"].get<double>()));
+  CHECK(near(ratio["internal_largest"].get<double>(),
+             p["b"]["impulse_areas"]["internal_largest"].get<double>() /
+                 p["a"]["impulse_areas"]["internal_largest"].get<double>()));
+  // A's joint impulses at B's external impulse: A's, times F_B / F_A.
+  const double scale = p["b"]["best_F_imp"]["F_imp"].get<double>() / p["a"]["best_F_imp"]["F_imp"].get<double>();
+  CHECK(near(p["F_imp_ratio_b_over_a"].get<double>(), scale));
+  for (std::size_t j = 0; j < 3; ++j) {
+    CHECK(near(p["a_at_b_external_impulse"]["joint_impulses"][j]["magnitude"].get<double>(),
+               scale * p["a"]["best_F_imp"]["joint_impulses"][j]["magnitude"].get<double>()));
+  }
+  // Outside the workspace box neither reaches, and there is nothing to compare.
+  const json& out = doc["points"][1];
+  CHECK(out["a"] == json{{"reachable", false}});
+  CHECK(out["b"] == json{{"reachable", false}});
+  CHECK_FALSE(out.contains("area_ratio_b_over_a"));
+  CHECK_FALSE(out.contains("F_imp_ratio_b_over_a"));
 }

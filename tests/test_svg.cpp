@@ -500,6 +500,52 @@ TEST_CASE("svg: a given impulse scale is used and stated") {
   CHECK(path_points(in[0]).size() == 16);
 }
 
+TEST_CASE("svg: impulse_multiplier K draws what the scale K times finer draws, and states K times the impulses") {
+  for (const Bundled& b : bundled()) {
+    INFO(b.name);
+    constexpr double K = 1.75, X = 20;
+    sawopt::PostureFigureOptions times_k;  // every impulse times K, at 1 m = X
+    times_k.impulse_multiplier = K;
+    times_k.impulse_per_metre = X;
+    sawopt::PostureFigureOptions finer;    // the impulses as they are, at 1 m = X / K
+    finer.impulse_per_metre = X / K;
+    const std::string a = sawopt::posture_svg(b.model, b.posture.q, b.posture.blade, times_k);
+    const std::string c = sawopt::posture_svg(b.model, b.posture.q, b.posture.blade, finer);
+    CHECK(xml_problem(a) == "");
+    // K c at 1/X metres per kg is c at K/X: the same drawing, pixel for pixel.
+    const auto in_a = paths_of_class(a, "internal-impulse"), in_c = paths_of_class(c, "internal-impulse");
+    REQUIRE(in_a.size() == static_cast<std::size_t>(b.model.num_joints()));
+    CHECK(in_a == in_c);
+    CHECK(paths_of_class(a, "external-impulse") == paths_of_class(c, "external-impulse"));
+    CHECK(a.find("impulse curves: 1 m = 20 N s per m/s") != std::string::npos);
+    CHECK(a.find("impulses x 1.75") != std::string::npos);
+    CHECK(c.find("impulses x") == std::string::npos);
+    // The title's F_imp and each joint's |F| are the evaluation's times K.
+    sawopt::Data ws(b.model);
+    const sawopt::Evaluation& ev = sawopt::evaluate(b.model, ws, b.posture.q, b.posture.blade);
+    REQUIRE(ev.status == sawopt::EvalStatus::ok);
+    std::smatch m;
+    REQUIRE(std::regex_search(a, m, std::regex(" = ([0-9.e+-]+) N s")));
+    CHECK(std::stod(m[1]) == doctest::Approx(K * ev.F_imp).epsilon(5e-3));
+    const std::regex joint_row("\\|F\\| = ([0-9.e+-]+) N s");
+    std::vector<double> shown;
+    for (auto it = std::sregex_iterator(a.begin(), a.end(), joint_row); it != std::sregex_iterator(); ++it) {
+      shown.push_back(std::stod((*it)[1]));
+    }
+    REQUIRE(shown.size() == static_cast<std::size_t>(b.model.num_joints()));
+    for (int j = 0; j < b.model.num_joints(); ++j) {
+      CHECK(shown[j] == doctest::Approx(K * ev.joint_impulses_W.segment<2>(2 * j).norm()).epsilon(5e-3).scale(1e-3));
+    }
+  }
+  sawopt::PostureFigureOptions o;
+  o.impulse_multiplier = 0;
+  CHECK(argument_error([&] { o.validate(); }) ==
+        "PostureFigureOptions::impulse_multiplier must be positive and finite, got 0");
+  o.impulse_multiplier = std::nan("");
+  CHECK(argument_error([&] { o.validate(); }) ==
+        "PostureFigureOptions::impulse_multiplier must be positive and finite, got nan");
+}
+
 TEST_CASE("svg: posture_svg refuses what it cannot draw, naming the argument") {
   const Model& m = single_arm();
   const sawopt::Posture p =
@@ -828,6 +874,12 @@ TEST_CASE("svg: sawopt plot, exit codes and files") {
   CHECK(run("plot posture problems/paper-single-arm.json --posture "
             "problems/postures/paper-single-arm.json --samples 24 --impulse-scale 5") == 0);
   CHECK(read_text(dir / "out").find("1 m = 5 N s per m/s") != std::string::npos);
+  CHECK(run("plot posture problems/paper-single-arm.json --posture "
+            "problems/postures/paper-single-arm.json --impulse-scale 5 --scale-impulses 1.5") == 0);
+  CHECK(read_text(dir / "out").find("impulses x 1.5") != std::string::npos);
+  CHECK(run("plot posture problems/paper-single-arm.json --posture "
+            "problems/postures/paper-single-arm.json --scale-impulses 0") == 2);
+  CHECK(read_text(dir / "err").find("--scale-impulses") != std::string::npos);
   // A dual-arm posture that does not close: bad input, as `evaluate` says it.
   json p = json::parse(read_text(kSource / "problems/postures/paper-dual-arm.json"));
   p["joints"]["left"][0] = p["joints"]["left"][0].get<double>() + 0.3;

@@ -35,6 +35,12 @@ struct PostureFigureOptions {
   /// to draw several postures (e.g. one arm and two) at the same scale, as the paper compares
   /// Fig. 8(a)-(c).
   std::optional<double> impulse_per_metre;
+  /// Every impulse is drawn and stated multiplied by this factor, positive and finite: the
+  /// curves, the arrow to F_imp, F_imp in the title and the joints' |F| in the legend, as if
+  /// the approach speed were this many times task.speed (impulses are proportional to it in
+  /// one posture). E.g. F_B / F_A draws arm A delivering problem B's external impulse (paper
+  /// Fig. 8(c)); the title says so when it is not 1. w_ii and the effective mass do not change.
+  double impulse_multiplier = 1;
   /// First line of the title; empty for the problem's name.
   std::string title;
 

@@ -2,7 +2,11 @@
 // Two problems at the same contact points (paper VII, Fig. 8 and 9): the best F_imp each
 // reaches there, its internal impulses, and what A's joints would take if A delivered B's
 // external impulse (Fig. 8 (c)): A's joint impulses scale with its F_imp, so by F_B / F_A.
+// Each side also reports the areas enclosed by the impulse curves of its best-F_imp posture
+// (geometry.hpp, sampled at kAreaSamples directions), and the point B's areas over A's
+// (paper Fig. 8, 9 (a) against (b)). docs/format.md, "Workspace map", describes the output.
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -10,6 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "sawopt/evaluation.hpp"
+#include "sawopt/geometry.hpp"
 #include "sawopt/model.hpp"
 #include "sawopt/pareto.hpp"
 #include "sawopt/results_io.hpp"
@@ -24,11 +30,50 @@ struct CompareCli {
   std::vector<double> at;
 };
 
-nlohmann::json side(const Model& model, const MapCell& cell) {
+// Directions per impulse curve for the areas: the polygon's shortfall, O(1/K^2), is then
+// about 1e-5 of the area for the paper's postures (1e-4 with 720 directions).
+constexpr int kAreaSamples = 2880;
+
+// The areas (kg^2) enclosed by the external curve and by each joint's internal curve of
+// `point`'s posture, per unit approach speed as ImpulseGeometry draws them.
+struct CurveAreas {
+  double external = 0;
+  std::vector<double> internal;
+};
+
+CurveAreas curve_areas(const Model& model, const ParetoPoint& point) {
+  Data data(model);
+  const Evaluation& ev = evaluate(model, data, point.q, point.blade);
+  const ImpulseGeometry g = impulse_geometry(model, ev, kAreaSamples);
+  CurveAreas areas;
+  areas.external = enclosed_area(g.external);
+  for (const Eigen::Matrix2Xd& c : g.internal) areas.internal.push_back(enclosed_area(c));
+  return areas;
+}
+
+nlohmann::json areas_to_json(const Model& model, const CurveAreas& areas) {
+  nlohmann::json internal = nlohmann::json::array();
+  const Problem& pb = model.problem();
+  for (int arm = 0; arm < model.num_arms(); ++arm) {
+    for (size_t k = 0; k < pb.arms[arm].joints.size(); ++k) {
+      internal.push_back({{"arm", pb.arms[arm].name},
+                          {"joint", pb.arms[arm].joints[k].name},
+                          {"area", areas.internal[model.joint_offset(arm) + k]}});
+    }
+  }
+  return {{"samples", kAreaSamples},
+          {"external", areas.external},
+          {"internal", internal},
+          {"internal_largest", *std::max_element(areas.internal.begin(), areas.internal.end())}};
+}
+
+nlohmann::json side(const Model& model, const MapCell& cell, const CurveAreas* areas) {
   if (!cell.reachable) return {{"reachable", false}};
   return {{"reachable", true},
           {"best_F_imp", point_to_json(model, cell.best_F_imp)},
-          {"least_w_ii", point_to_json(model, cell.least_w_ii)}};
+          {"least_w_ii", point_to_json(model, cell.least_w_ii)},
+          {"knee", point_to_json(model, cell.front.at(cell.knee))},
+          {"impulse_areas", areas_to_json(model, *areas)}};
 }
 
 void run_compare(const CompareCli& o) {
@@ -45,7 +90,12 @@ void run_compare(const CompareCli& o) {
     const Eigen::Vector2d p(at[i], at[i + 1]);
     const MapCell ca = best_stances_at(a, p, opt_a);
     const MapCell cb = best_stances_at(b, p, opt_b);
-    nlohmann::json j = {{"contact_point", {p.x(), p.y()}}, {"a", side(a, ca)}, {"b", side(b, cb)}};
+    CurveAreas areas_a, areas_b;
+    if (ca.reachable) areas_a = curve_areas(a, ca.best_F_imp);
+    if (cb.reachable) areas_b = curve_areas(b, cb.best_F_imp);
+    nlohmann::json j = {{"contact_point", {p.x(), p.y()}},
+                        {"a", side(a, ca, &areas_a)},
+                        {"b", side(b, cb, &areas_b)}};
     if (ca.reachable && cb.reachable) {
       const double scale = cb.best_F_imp.F_imp / ca.best_F_imp.F_imp;
       nlohmann::json scaled = nlohmann::json::array();
@@ -55,6 +105,10 @@ void run_compare(const CompareCli& o) {
       }
       j["F_imp_ratio_b_over_a"] = scale;
       j["a_at_b_external_impulse"] = {{"scale", scale}, {"joint_impulses", scaled}};
+      const double largest_a = *std::max_element(areas_a.internal.begin(), areas_a.internal.end());
+      const double largest_b = *std::max_element(areas_b.internal.begin(), areas_b.internal.end());
+      j["area_ratio_b_over_a"] = {{"external", areas_b.external / areas_a.external},
+                                  {"internal_largest", largest_b / largest_a}};
     }
     points.push_back(std::move(j));
   }

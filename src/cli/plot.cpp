@@ -1,4 +1,5 @@
 // sawopt plot posture PROBLEM --posture POSTURE [-o OUT.svg] [--samples K] [--impulse-scale X]
+//                    [--scale-impulses K] [--title T]
 // sawopt plot pareto PARETO.json [--problem PROBLEM] [-o OUT.svg]
 // sawopt plot map MAP.json [-o OUT.svg]
 // Figures as SVG (docs/format.md, "Commands and exit codes"): the io layer reads the inputs
@@ -52,6 +53,7 @@ struct PostureCli {
   std::string problem, posture, output, title;
   int samples = 72;
   std::optional<double> impulse_per_metre;
+  double impulse_multiplier = 1;
 };
 
 void run_posture(const PostureCli& o) {
@@ -73,6 +75,7 @@ void run_posture(const PostureCli& o) {
   fig.samples = o.samples;
   fig.impulse_per_metre = o.impulse_per_metre;
   fig.title = o.title;
+  fig.impulse_multiplier = o.impulse_multiplier;
   emit_svg(posture_svg(model, posture.q, posture.blade, fig), o.output);
 }
 
@@ -125,6 +128,12 @@ void add_plot(CLI::App& app) {
                     "curve spans about a quarter of the drawing); give the same X to compare "
                     "figures")
         ->option_text("X")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--scale-impulses", o->impulse_multiplier,
+                    "draw and state every impulse times K, as at K times the task's speed "
+                    "(e.g. F_B / F_A: arm A delivering B's external impulse, paper Fig. 8 (c)); "
+                    "default 1")
+        ->option_text("K")
         ->check(CLI::PositiveNumber);
     cmd->add_option("--title", o->title, "first line of the title (default: the problem's name)");
     cmd->callback([o] { run_posture(*o); });

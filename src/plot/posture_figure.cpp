@@ -139,7 +139,7 @@ void write_defs(Svg& svg) {
 
 // The name, the measures, and where and how the posture saws.
 void draw_title(Svg& svg, double left, const std::string& name, const Evaluation& ev, double s,
-                const Problem& pb) {
+                const Problem& pb, double multiplier) {
   svg.text(left, 28, name + ": posture and impulse geometries",
            {{"font-size", "17"}, {"font-weight", "bold"}, {"fill", kInk}});
   svg.text(left, 52,
@@ -152,6 +152,7 @@ void draw_title(Svg& svg, double left, const std::string& name, const Evaluation
                       degrees(ev.tool_angle) + ", speed " + short_sig(pb.task.speed) +
                       " m/s along n = (" + fixed(pb.task.n_W.x(), 2) + ", " +
                       fixed(pb.task.n_W.y(), 2) + ")";
+  if (multiplier != 1) third += "; impulses x " + short_sig(multiplier, 4);
   svg.text(left, 72, third, {{"font-size", "12"}, {"fill", kAxis}});
 }
 
@@ -289,6 +290,11 @@ void PostureFigureOptions::validate() const {
     throw ArgumentError("PostureFigureOptions::impulse_per_metre must be positive and finite, got " +
                         detail::format_number(*impulse_per_metre));
   }
+  if (!(impulse_multiplier > 0 && std::isfinite(impulse_multiplier))) {
+    throw ArgumentError(
+        "PostureFigureOptions::impulse_multiplier must be positive and finite, got " +
+        detail::format_number(impulse_multiplier));
+  }
 }
 
 std::string posture_svg(const Model& model, const Eigen::VectorXd& q, double s,
@@ -296,10 +302,19 @@ std::string posture_svg(const Model& model, const Eigen::VectorXd& q, double s,
   check_arguments(model, q, s, opt);
   const Problem& pb = model.problem();
   Data ws(model);
-  const Evaluation& ev = evaluate(model, ws, q, s);
-  check_evaluated(ev);
-  const ImpulseGeometry geo = impulse_geometry(model, ev, opt.samples);
-  const std::vector<std::string> broken = violations(model, ev, q);
+  const Evaluation& evaluated = evaluate(model, ws, q, s);
+  check_evaluated(evaluated);
+  const std::vector<std::string> broken = violations(model, evaluated, q);
+  ImpulseGeometry geo = impulse_geometry(model, evaluated, opt.samples);
+  // The impulses as drawn: every one of them times the multiplier (a faster approach).
+  Evaluation ev = evaluated;
+  const double mult = opt.impulse_multiplier;
+  if (mult != 1) {
+    ev.F_imp *= mult;
+    ev.joint_impulses_W *= mult;
+    geo.external *= mult;
+    for (Eigen::Matrix2Xd& c : geo.internal) c *= mult;
+  }
   const MechanismDrawing mech = mechanism(model, ev);
   const int J = model.num_joints();
 
@@ -311,7 +326,7 @@ std::string posture_svg(const Model& model, const Eigen::VectorXd& q, double s,
           "normalized external impulse geometry at the contact point; solid, the internal "
           "impulse curve at each joint; one scale for all curves, given in the legend.");
   write_defs(svg);
-  draw_title(svg, at.left, name, ev, s, pb);
+  draw_title(svg, at.left, name, ev, s, pb, mult);
   draw_axes(svg, at.f, 8, "x (m)", "y (m)");
   MechanismStyle style;
   draw_bodies(svg, at.f, mech, style);
