@@ -7,13 +7,16 @@
 #   bench/bench_pareto                front quality against a dense reference and NSGA-II
 #   sawopt compare                    the paper's single arm against its dual arm
 #   sawopt map                        the 1 cm workspace maps of both paper problems
+#   scripts/paper_reproduction.py     the paper's section VII: its Fig. 8 and 9 points (the
+#                                     box widened), the maps cell by cell, the assumptions it
+#                                     leaves open varied; docs/reproduction.md, docs/paper-*.svg
 #   sawopt solve / plot               the figures docs/paper-dual-arm-{posture,pareto,map}.svg
 # and writes docs/benchmarks.md (every table with the command that made it, and the machine:
-# processor, cores, load average before and after, date, commit) and the block of README.md
-# between <!-- reproduce:begin --> and <!-- reproduce:end -->.
+# processor, cores, load average before and after, date, commit), docs/reproduction.md and
+# the block of README.md between <!-- reproduce:begin --> and <!-- reproduce:end -->.
 #
-#   --quick            fewer repetitions and a smaller dense reference (for trying the script;
-#                      the header of docs/benchmarks.md says so)
+#   --quick            fewer repetitions, a smaller dense reference, the assumption variants
+#                      on a 2 cm grid (for trying the script; the documents say so)
 #   SAWOPT_BUILD_DIR   build directory (default: build)
 #   SAWOPT_JOBS        parallel build jobs (default: 2)
 # Timings depend on the machine and on what else runs on it: run it on a quiet machine and
@@ -25,7 +28,7 @@ quick=0
 for arg in "$@"; do
   case "$arg" in
     --quick) quick=1 ;;
-    -h|--help) sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "reproduce.sh: unknown option '$arg'" >&2; exit 2 ;;
   esac
 done
@@ -50,7 +53,8 @@ else
 fi
 # The contact points of the comparison: three heights at x = 0.5 m, inside the paper's
 # workspace box. (The paper draws Fig. 8 and 9 at (0.3, -0.3) and (0.3, -0.1), outside its
-# own box, x 0.35 to 0.65 m: those points are not reproduced here.)
+# own box, x 0.35 to 0.65 m: scripts/paper_reproduction.py compares there with the box
+# widened.)
 at=(0.5 -0.30 0.5 -0.25 0.5 -0.10)
 
 # ---- the machine ----------------------------------------------------------------------
@@ -91,6 +95,10 @@ for ((i = 0; i < ${#at[@]}; i += 2)); do compare_args+=(--at "${at[i]}" "${at[i+
 run compare.json "$S" compare "$single" "$dual" "${compare_args[@]}"
 run map-single.json "$S" map "$single" --quiet
 run map-dual.json "$S" map "$dual" --quiet
+paper_args=()
+if [ "$quick" = 1 ]; then paper_args=(--quick); fi
+python3 scripts/paper_reproduction.py --sawopt "$S" --out "$out" --single "$single" \
+  --dual "$dual" "${paper_args[@]}"
 
 # ---- figures ----------------------------------------------------------------------------
 run pareto-dual.json "$S" solve "$dual" --quiet
@@ -205,11 +213,10 @@ summary = "\n\n".join([
     "**Single against dual arm** (`%s`), with the bundled problems (rate limits, real blades): "
     "best `F_imp` (N s) at the same contact point, and what the single arm's joints would take "
     "to deliver the dual arm's impulse (as paper Fig. 8 (c) argues). These points are at x = 0.5 m, "
-    "not the paper's Fig. 8 and 9 points (x = 0.3 m lies outside the paper's own workspace box); "
-    "a reproduction at the paper's points, over the whole map and with the assumptions varied, "
-    "is not done yet:" % cmd("compare.json"),
+    "inside the paper's workspace box; the paper's own Fig. 8 and 9 points follow:" % cmd("compare.json"),
     cmp_md,
     ratio_text,
+    text("paper-summary.md").strip(),
     "**Where to saw** (`sawopt map`, default 1 cm grid): the optimal sawing region "
     "(docs/format.md, \"Workspace map\"):",
     map_md,
@@ -242,9 +249,12 @@ def raw(name, title, what):
 body = "\n\n".join([
     "\n".join(header),
     "## Summary (the README's block)",
-    summary.replace("](docs/benchmarks.md)", "](benchmarks.md)"),
+    summary.replace("](docs/benchmarks.md)", "](benchmarks.md)").replace(
+        "](docs/reproduction.md)", "](reproduction.md)"),
     "## The paper comparison\n\nContact points along x = 0.5 m at three heights; `a` is the "
-    "single arm, `b` the dual arm. Command:\n\n```sh\n%s\n```\n\n%s" % (cmd("compare.json"), cmp_md),
+    "single arm, `b` the dual arm. Command:\n\n```sh\n%s\n```\n\n%s\n\nThe paper's own Fig. 8 and 9 "
+    "points, the maps compared cell by cell and the assumptions varied: "
+    "[reproduction.md](reproduction.md)." % (cmd("compare.json"), cmp_md),
     "## Workspace maps\n\nCommands:\n\n```sh\n%s\n%s\n```\n\n%s\n\nReachable cells of the "
     "single arm span y = %s; of the dual arm y = %s (m)." % (
         cmd("map-single.json"), cmd("map-dual.json"), map_md,
@@ -279,6 +289,7 @@ if i < 0 or j < i:
 readme = readme[:i + len(begin)] + "\n" + summary + "\n" + readme[j:]
 with open("README.md", "w") as f:
     f.write(readme)
-print("reproduce.sh: wrote docs/benchmarks.md, the README block and docs/paper-dual-arm-*.svg",
+print("reproduce.sh: wrote docs/benchmarks.md, docs/reproduction.md, the README block and "
+      "docs/paper-*.svg",
       file=sys.stderr)
 PY

@@ -16,7 +16,7 @@ for extra in "$@"; do
   case "$extra" in
     --with-fuzz) packages+=(clang libclang-rt-14-dev) ;;
     --with-render) packages+=(librsvg2-bin) ;;
-    --with-bench) packages+=(libpagmo-dev) ;;
+    --with-bench) packages+=(libpagmo-dev python3) ;;  # python3: reproduce.sh's reports
     *) echo "setup.sh: unknown option '$extra'" >&2; exit 2 ;;
   esac
 done
