@@ -708,7 +708,7 @@ int main(int argc, char** argv) {
                 a1.total() - a0.total(), a2.total() - a1.total());
     std::printf("baseline: maximal coordinates, dynamic Eigen per call, (K = [M G^T; G 0]).inverse();"
                 " gradients: central FD, 2 evaluations per coordinate (+1 for the values);\n"
-                "  + stroke: evaluate() with a max_rate on every joint (the stroke's SVD and exact"
+                "  + stroke: evaluate() with a max_rate on every joint (the stroke's pivoted QR and exact"
                 " minimax included) against evaluate() without\n");
 
     const double tol = 1e-9;

@@ -2,7 +2,7 @@
 // Data's scratch (evaluation.hpp), shared by the physics sources that evaluate into it.
 
 #include <Eigen/Core>
-#include <Eigen/SVD>
+#include <Eigen/QR>
 
 #include "physics/kernel.hpp"
 #include "physics/minimax.hpp"
@@ -11,12 +11,16 @@
 namespace sawopt {
 
 /// The stroke's linear algebra (stroke.cpp), sized once: E u = b with u = (qdot, omega) (or
-/// qdot alone when the task fixes omega), its SVD, a particular solution and the null space,
-/// and the minimax program over the null space.
+/// qdot alone when the task fixes omega), the pivoted QR of E^T, a particular solution and
+/// the null space, and the minimax program over the null space.
 struct StrokeScratch {
   Eigen::MatrixXd E;                 // 3N x U
   Eigen::VectorXd b;                 // 3N
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd;
+  Eigen::MatrixXd Et;                // U x 3N, E^T
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr;
+  Eigen::MatrixXd Q;                 // U x U
+  Eigen::VectorXd householder_work;  // U
+  Eigen::VectorXd Ptb;               // 3N, P^T b
   Eigen::VectorXd u0, u;             // U
   Eigen::VectorXd c, w, z;           // rows of the minimax program, its variables
   Eigen::MatrixXd B;                 // J x U

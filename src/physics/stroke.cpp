@@ -1,5 +1,5 @@
 // The stroke's joint rates (stroke.hpp): the arms' velocity equations, their affine solution
-// set by SVD, and the least peak rate ratio over it by an exact minimax program.
+// set by a pivoted QR, and the least peak rate ratio over it by an exact minimax program.
 
 #include "sawopt/stroke.hpp"
 
@@ -13,7 +13,7 @@ namespace sawopt {
 
 namespace {
 
-// Singular values below this fraction of the largest count as zero: the equations' rank.
+// Pivots of the QR below this fraction of the largest count as zero: the equations' rank.
 constexpr double kRankFraction = 1e-12;
 
 int num_unknowns(const Model& m) { return m.num_joints() + (m.problem().task.tool_rate ? 0 : 1); }
@@ -23,7 +23,11 @@ int num_unknowns(const Model& m) { return m.num_joints() + (m.problem().task.too
 StrokeScratch::StrokeScratch(const Model& m)
     : E(3 * m.num_arms(), num_unknowns(m)),
       b(3 * m.num_arms()),
-      svd(3 * m.num_arms(), num_unknowns(m), Eigen::ComputeFullU | Eigen::ComputeFullV),
+      Et(num_unknowns(m), 3 * m.num_arms()),
+      qr(num_unknowns(m), 3 * m.num_arms()),
+      Q(num_unknowns(m), num_unknowns(m)),
+      householder_work(num_unknowns(m)),
+      Ptb(3 * m.num_arms()),
       u0(num_unknowns(m)),
       u(num_unknowns(m)),
       c(m.num_joints()),
@@ -62,19 +66,25 @@ void compute_stroke(const Model& model, Data& data) {
     sc.b[3 * a + 2] = free_omega ? 0.0 : *pb.task.tool_rate;
   }
 
-  // The minimum-norm solution u0 and the null space, from E = U Sigma V^T.
-  sc.svd.compute(sc.E, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const auto& sigma = sc.svd.singularValues();
-  const auto& U = sc.svd.matrixU();
-  const auto& V = sc.svd.matrixV();
-  int rank = 0;
-  const double cut = sigma.size() > 0 ? kRankFraction * sigma[0] : 0.0;
-  while (rank < sigma.size() && sigma[rank] > cut) ++rank;
-  sc.u0.setZero();
+  // The minimum-norm solution u0 and the null space, from the pivoted QR E^T P = Q R, so
+  // that E = P R^T Q^T: with y = Q^T u, E u = b reads R^T y = P^T b. R^T is lower
+  // trapezoidal of rank r: R11^T y1 = (P^T b)_1..r fixes y1, y2 is free, u0 = Q1 y1 has
+  // the least norm (Q is orthogonal) and Q's last U - r columns span the null space.
+  sc.Et = sc.E.transpose();
+  sc.qr.setThreshold(kRankFraction);
+  sc.qr.compute(sc.Et);
+  sc.qr.householderQ().evalTo(sc.Q, sc.householder_work);
+  const auto& R = sc.qr.matrixQR();
+  const int rank = static_cast<int>(sc.qr.rank());
+  sc.Ptb.noalias() = sc.qr.colsPermutation().transpose() * sc.b;
+  // Forward substitution, R11^T y1 = (P^T b)_1..r, y1 into Ptb's head.
   for (int i = 0; i < rank; ++i) {
-    const double coefficient = U.col(i).dot(sc.b) / sigma[i];
-    sc.u0.noalias() += coefficient * V.col(i);
+    double sum = sc.Ptb[i];
+    for (int k = 0; k < i; ++k) sum -= R(k, i) * sc.Ptb[k];
+    sc.Ptb[i] = sum / R(i, i);
   }
+  sc.u0.noalias() = sc.Q.leftCols(rank) * sc.Ptb.head(rank);
+  const auto& V = sc.Q;  // the null space: columns rank .. U - 1
   double miss = 0;
   for (int row = 0; row < 3 * na; ++row) miss = std::max(miss, std::abs(sc.E.row(row).dot(sc.u0) - sc.b[row]));
   const double scale = std::max(speed, std::abs(sc.b.tail<1>()[0]));
