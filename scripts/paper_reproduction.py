@@ -23,6 +23,7 @@ comparison at x = 0.5 m (OUT/compare.json). It then
 """
 
 import argparse
+import concurrent.futures
 import copy
 import html
 import json
@@ -202,16 +203,16 @@ for fig, p in PAPER_POINTS:
     scale = point.get("F_imp_ratio_b_over_a")
     if scale is not None:
         radii.append(scale * radii[0])
-    # One impulse scale for the three panels: the largest curve 0.3 m across.
-    per_metre = nice_round(2 * max(radii) / 0.3) if radii else 1
+    # One impulse scale for the three panels: the largest curve about 0.4 m across.
+    per_metre = nice_round(2 * max(radii) / 0.4) if radii else 1
     panels = []
     where = "(%.1f, %.1f)" % p
     for panel, side, problem, mult, what in (
-            ("a", "a", wsingle, None, "single arm, best-F_imp posture"),
-            ("b", "b", wdual, None, "dual arm, best-F_imp posture"),
-            ("c", "a", wsingle, scale, "single arm with the dual arm's external impulse")):
+            ("a", "a", wsingle, None, "single arm"),
+            ("b", "b", wdual, None, "dual arm"),
+            ("c", "a", wsingle, scale, "single arm at the dual's F_imp")):
         path = os.path.join(DOCS, "paper-fig%s-%s.svg" % (fig, panel))
-        title = "Fig. %s (%s) %s at %s" % (fig, panel, what, where)
+        title = "Fig. %s (%s) %s" % (fig, panel, what)
         other = "b" if side == "a" else "a"
         if side in postures and (panel != "c" or scale is not None):
             argv = [S, "plot", "posture", problem, "--posture", postures[side], "--impulse-scale",
@@ -231,7 +232,7 @@ for fig, p in PAPER_POINTS:
                 lines.append("Not even without rate limits: the joint ranges and tool angle exclude it.")
             if panel == "c":
                 lines.append("So panel (c), the single arm at the dual arm's F_imp, cannot be drawn.")
-            placeholder_svg(path, title + ": not drawn", lines)
+            placeholder_svg(path, "%s at %s: not drawn" % (title, where), lines)
             commands["fig%s-%s.svg" % (fig, panel)] = ("(placeholder written by "
                                                        "scripts/paper_reproduction.py)", 0)
         panels.append((panel, path, title))
@@ -349,12 +350,54 @@ for k in both:
         # C3: the single arm at the dual arm's F_imp carries share_s * F_dual at its worst joint
         "c3": share_s > share_d,
     })
+
+
+def shoelace(curve):
+    n = len(curve)
+    return 0.5 * abs(sum(curve[k][0] * curve[(k + 1) % n][1] - curve[(k + 1) % n][0] * curve[k][1]
+                         for k in range(n)))
+
+
+def curve_areas(problem_path, posture, tag):
+    """The areas of the external impulse curve and of the largest internal one of a posture
+    (`sawopt evaluate --geometry`)."""
+    path = os.path.join(OUT, "cells", tag + ".json")
+    dump(posture, path)
+    r = subprocess.run([S, "evaluate", problem_path, "--posture", path, "--geometry",
+                        str(MAP_AREA_SAMPLES)], stdout=subprocess.PIPE, check=True)
+    g = json.loads(r.stdout)["geometry"]
+    return shoelace(g["external"]), max(shoelace(j["curve"]) for j in g["internal"])
+
+
+# C1 over the map: the external curves' areas of each cell's best-F_imp postures, by
+# `sawopt evaluate --geometry` (two at a time, one per core) and the shoelace formula.
+MAP_AREA_SAMPLES = 720
+t0 = time.time()
+jobs = []
+for r in rows:
+    k = r["p"]
+    tag = "%+.3f%+.3f" % k
+    jobs.append((args.single, cells_s[k]["best_F_imp"]["posture"], "single" + tag))
+    jobs.append((args.dual, cells_d[k]["best_F_imp"]["posture"], "dual" + tag))
+with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+    areas = list(pool.map(lambda j: curve_areas(*j), jobs))
+for i, r in enumerate(rows):
+    r["area_ratio"] = areas[2 * i + 1][0] / areas[2 * i][0]
+    r["internal_area_ratio"] = areas[2 * i + 1][1] / areas[2 * i][1]
+commands["map-areas"] = ("build/sawopt evaluate PROBLEM --posture CELL_POSTURE --geometry %d "
+                         "(each cell's best-F_imp posture, both problems)" % MAP_AREA_SAMPLES,
+                         time.time() - t0)
 ratios = [r["ratio"] for r in rows]
+area_ratios = [r["area_ratio"] for r in rows]
+dual_area_wins = sum(1 for v in area_ratios if v > 1)
+single_area_ge = [r["p"] for r in rows if r["area_ratio"] <= 1]
+c2_hold = sum(1 for r in rows if 1 / IDENTICAL_WITHIN <= r["worst_ratio"] <= IDENTICAL_WITHIN)
+c2_area_hold = sum(1 for r in rows
+                   if 1 / IDENTICAL_WITHIN ** 2 <= r["internal_area_ratio"] <= IDENTICAL_WITHIN ** 2)
 n_both = len(rows)
 dual_wins = sum(1 for r in rows if r["ratio"] > 1)
 single_ge = [r["p"] for r in rows if r["ratio"] <= 1]
 c3_fail = [r["p"] for r in rows if not r["c3"]]
-c2_hold = sum(1 for r in rows if 1 / IDENTICAL_WITHIN <= r["worst_ratio"] <= IDENTICAL_WITHIN)
 spacing = map_s["grid"]["spacing"]
 
 
@@ -384,7 +427,8 @@ def histogram_svg(path):
     joint shares at the best-F_imp posture (C3 compares these two)."""
     W, H, ph, top = 960, 330, 210, 60
     panels = [
-        ("dual / single best F_imp (C1, C3's scale)", [("ratio", ratios, "#3b6fb6")], 1.0),
+        ("dual / single, per cell", [("best F_imp", ratios, "#3b6fb6"),
+                                     ("external curve area", area_ratios, "#7d3c98")], 1.0),
         ("worst joint share at the knee", [("single", [r["knee_share_s"] for r in rows], "#c0392b"),
                                            ("dual", [r["knee_share_d"] for r in rows], "#3b6fb6")], None),
         ("worst joint share at the best F_imp", [("single", [r["share_s"] for r in rows], "#c0392b"),
@@ -609,11 +653,13 @@ untested = "; %s not tested (%s)" % (", ".join(xy(p["contact_point"]) for _, p i
 c1_h = [xy(p["contact_point"]) for _, p in both_paper if p["area_ratio_b_over_a"]["external"] > 1]
 c1_f = [xy(p["contact_point"]) for _, p in both_paper if p["area_ratio_b_over_a"]["external"] <= 1]
 c1 = ("**C1** (the dual arm's external impulse curve encloses more area): %s at the paper's "
-      "points%s%s. Over the map the dual arm's best `F_imp` is the larger in %d of the %d cells "
-      "both reach (%.0f %%)." % (
+      "points%s%s. Over the map, in the %d cells both reach, the dual arm's external curve "
+      "(of the best-`F_imp` postures) is the larger in %d (%.0f %%), its best `F_imp` in %d "
+      "(%.0f %%)." % (
           verdict(c1_h, c1_f),
           " (area ratio %s)" % ", ".join(f2(p["area_ratio_b_over_a"]["external"]) for _, p in both_paper)
-          if both_paper else "", untested, dual_wins, n_both, 100.0 * dual_wins / max(n_both, 1)))
+          if both_paper else "", untested, n_both, dual_area_wins,
+          100.0 * dual_area_wins / max(n_both, 1), dual_wins, 100.0 * dual_wins / max(n_both, 1)))
 
 
 def within(r, factor):
@@ -646,8 +692,10 @@ if both_paper:
 else:
     c2_points = "cannot be tested at the paper's points" + untested
 c2 = ("**C2** (the internal impulses of single and dual arm almost identical): %s. Over the "
-      "map, by the worst joint impulse along the cut, it holds in %d of the %d cells (%.0f %%)." % (
-          c2_points, c2_hold, n_both, 100.0 * c2_hold / max(n_both, 1)))
+      "map's %d cells both reach, it holds by the worst joint impulse in %d (%.0f %%) and by the "
+      "largest internal curve's area in %d (%.0f %%)." % (
+          c2_points, n_both, c2_hold, 100.0 * c2_hold / max(n_both, 1),
+          c2_area_hold, 100.0 * c2_area_hold / max(n_both, 1)))
 
 c3_h = [xy(p["contact_point"]) for _, p in both_paper if c3_point(p)[0]]
 c3_f = [xy(p["contact_point"]) for _, p in both_paper if not c3_point(p)[0]]
@@ -732,6 +780,10 @@ map_table = table(["quantity", "value"], [
         map_s["grid"]["nx"], map_s["grid"]["ny"]), ", ".join(f2(v) for v in spacing)),
     "| fraction where dual > single (best `F_imp`) | %.1f %% (%d cells) |" % (100.0 * dual_wins / max(n_both, 1), dual_wins),
     "| ratio dual / single: median | %s |" % f3(med),
+    "| fraction where the dual arm's external curve encloses more area | %.1f %% (%d cells) |" % (
+        100.0 * dual_area_wins / max(n_both, 1), dual_area_wins),
+    "| external area ratio dual / single: median (range) | %s (%s to %s) |" % (
+        f3(statistics.median(area_ratios)), f3(min(area_ratios)), f3(max(area_ratios))) if rows else "| | |",
     "| ratio: range | %s to %s |" % (f3(min(ratios)), f3(max(ratios))) if ratios else "| ratio: range | |",
     "| worst joint share at the knee, single: median (range) | %s (%s to %s) |" % (
         f3(statistics.median([r["knee_share_s"] for r in rows])), f3(min(r["knee_share_s"] for r in rows)),
@@ -740,6 +792,12 @@ map_table = table(["quantity", "value"], [
         f3(statistics.median([r["knee_share_d"] for r in rows])), f3(min(r["knee_share_d"] for r in rows)),
         f3(max(r["knee_share_d"] for r in rows))) if rows else "| | |",
     "| C2 holds (worst joint impulses within a factor %.1f) | %d cells |" % (IDENTICAL_WITHIN, c2_hold),
+    "| C2 holds (largest internal curves' areas within a factor %.2f) | %d cells |" % (
+        IDENTICAL_WITHIN ** 2, c2_area_hold),
+    "| largest internal area ratio dual / single: median (range) | %s (%s to %s) |" % (
+        f3(statistics.median(r["internal_area_ratio"] for r in rows)),
+        f3(min(r["internal_area_ratio"] for r in rows)),
+        f3(max(r["internal_area_ratio"] for r in rows))) if rows else "| | |",
     "| C3 fails (single arm at the dual's `F_imp` carries less at its worst joint) | %d cells |" % len(c3_fail),
 ])
 
@@ -758,14 +816,15 @@ doc = "\n\n".join([
     "## Verdicts\n\n" + summary_verdicts,
     "How each verdict is computed: C1 compares the areas enclosed by the external impulse "
     "curves (`sawopt compare`'s `impulse_areas`, `sawopt::enclosed_area` over 2880 directions) "
-    "of the two best-`F_imp` postures; over the map it compares best `F_imp`, the external "
-    "curve's extent along the cut (areas are not computed per cell). C2 compares the largest "
+    "of the two best-`F_imp` postures; over the map the same areas (`sawopt evaluate "
+    "--geometry %d` of each cell's best-`F_imp` posture, shoelace formula), and best `F_imp`, "
+    "the external curve's extent along the cut. C2 compares the largest "
     "joint impulse (N s) of the two best-`F_imp` postures, and the areas of their largest "
     "internal curves (which scale as an impulse squared, hence the squared factor). C3 compares the single arm's joint "
     "impulses times F_dual / F_single with the dual arm's, at the worst joint; per cell, as the "
     "joint impulses scale with `F_imp`, this is the single arm's `worst_joint_share` against "
     "the dual arm's, at their best-`F_imp` postures. C4 reads the map's optimal region "
-    "(docs/format.md, \"Workspace map\").",
+    "(docs/format.md, \"Workspace map\")." % MAP_AREA_SAMPLES,
     "## 1. At the paper's points\n\nThe paper draws Fig. 8 at (0.3, -0.3) and Fig. 9 at "
     "(0.3, -0.1), outside its own workspace box (x 0.35 to 0.65 m). Here both problems' box is "
     "widened to x from %.2f m (to %.2f m; y unchanged), in copies written to "
@@ -788,8 +847,10 @@ doc = "\n\n".join([
     "![histograms](paper-map-histograms.svg)\n\n`docs/paper-map-histograms.svg` is drawn by "
     "`scripts/paper_reproduction.py` itself: it is a documentation figure of numbers gathered "
     "from two map files, not a view of one result, so it stays out of the library's plot layer.",
-    "Cells where the single arm's best `F_imp` is at least the dual arm's (C1 fails there), "
-    "as runs along x per row:\n\n" + single_ge_md,
+    "Cells where the single arm's best `F_imp` is at least the dual arm's, as runs along x "
+    "per row:\n\n" + single_ge_md,
+    "Cells where the single arm's external curve encloses at least the dual arm's area (C1 "
+    "fails there):\n\n" + ("\n".join("- " + r for r in runs(single_area_ge)) if single_area_ge else "(none)"),
     "Cells where the single arm at the dual arm's `F_imp` carries less at its worst joint than "
     "the dual arm (C3 fails there):\n\n" + c3_fail_md,
     "## 4. Sensitivity of the optimal region\n\nEach variant changes one thing in both bundled "
