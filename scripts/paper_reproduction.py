@@ -16,10 +16,11 @@ comparison at x = 0.5 m (OUT/compare.json). It then
      a documentation figure of the numbers below, not a figure of one result file, so it
      does not belong to the library's plot layer);
   4. maps both problems with the assumptions the paper leaves open varied (centres of mass,
-     joint ranges, blade, rate limits) and compares their optimal regions with the bundled
-     ones;
+     joint ranges, blade, rate limits) on a 2 cm grid and compares their optimal regions with
+     the bundled problems' on the same grid;
   5. writes docs/reproduction.md (every table, figure and command) and OUT/paper-summary.md
      (the README's paragraph, verdicts computed from the numbers).
+--quick only says in the documents that reproduce.sh ran with --quick.
 """
 
 import argparse
@@ -559,9 +560,9 @@ VARIANTS = [
     ("rates-half", "rate limits halved", scale_rates(0.5)),
     ("rates-double", "rate limits doubled", scale_rates(2.0)),
 ]
-grid_args = []
-if args.quick:
-    grid_args = ["--grid", "16", "41"]   # 2 cm over the 0.3 x 0.8 m box
+# A 2 cm grid over the paper's 0.3 x 0.8 m box, for the bundled problems too, so that the
+# regions compare cell for cell: 20 maps at 1 cm would take most of the script's 6 minutes.
+grid_args = ["--grid", "16", "41"]
 
 
 def region(m):
@@ -569,7 +570,7 @@ def region(m):
     r = m["optimal_region"]
     reach = sum(1 for c in m["cells"] if c.get("reachable"))
     out = {"cells": cells, "n": r["cells"], "reachable": reach, "wall": m["solver"]["wall_time"],
-           "grid": "%d x %d" % (m["grid"]["nx"], m["grid"]["ny"])}
+           "grid": (m["grid"]["nx"], m["grid"]["ny"], tuple(m["grid"]["x"]), tuple(m["grid"]["y"]))}
     if r["cells"] > 0:
         out.update(x=r["bounds"]["x"], y=r["bounds"]["y"], centroid=r["centroid"])
     return out
@@ -583,19 +584,18 @@ def c4(reg, pb):
             and reg["x"][1] - reg["x"][0] >= C4_X_FRACTION * (box[1] - box[0]) - 1e-9)
 
 
-def jaccard(a, b):
-    u = a | b
-    return len(a & b) / len(u) if u else 1.0
+def jaccard(reg, base):
+    if reg["grid"] != base["grid"]:
+        return "n/a (another grid)"
+    u = reg["cells"] | base["cells"]
+    return "%.2f" % (len(reg["cells"] & base["cells"]) / len(u) if u else 1.0)
 
 
 sens = {}   # (problem, variant) -> region
-for label, pb, base_map in (("single", single_pb, map_s), ("dual", dual_pb, map_d)):
-    if args.quick:
-        path = dump(pb, os.path.join(OUT, "variants", pb["name"] + "-bundled.json"))
-        base = region(json.loads(run("map-%s-bundled-2cm.json" % label,
-                                     [S, "map", path, "--quiet"] + grid_args)))
-    else:
-        base = region(base_map)
+for label, pb in (("single", single_pb), ("dual", dual_pb)):
+    path = dump(pb, os.path.join(OUT, "variants", pb["name"] + "-bundled.json"))
+    base = region(json.loads(run("map-%s-bundled-2cm.json" % label,
+                                 [S, "map", path, "--quiet"] + grid_args)))
     sens[(label, "bundled")] = base
     for name, what, change in VARIANTS:
         v = copy.deepcopy(pb)
@@ -608,12 +608,12 @@ for label, pb, base_map in (("single", single_pb, map_s), ("dual", dual_pb, map_
 
 def region_row(label, name, what, reg, base, pb):
     if reg["n"] == 0:
-        return "| %s | %s | %d | 0 | | | | %.2f | no | %.1f |" % (
-            label, what, reg["reachable"], jaccard(reg["cells"], base["cells"]), reg["wall"])
-    return "| %s | %s | %d | %d | %s to %s | %s to %s | %s | %.2f | %s | %.1f |" % (
+        return "| %s | %s | %d | 0 | | | | %s | no | %.1f |" % (
+            label, what, reg["reachable"], jaccard(reg, base), reg["wall"])
+    return "| %s | %s | %d | %d | %s to %s | %s to %s | %s | %s | %s | %.1f |" % (
         label, what, reg["reachable"], reg["n"], f2(reg["x"][0]), f2(reg["x"][1]),
         f2(reg["y"][0]), f2(reg["y"][1]), xy(reg["centroid"]),
-        jaccard(reg["cells"], base["cells"]), "yes" if c4(reg, pb) else "no", reg["wall"])
+        jaccard(reg, base), "yes" if c4(reg, pb) else "no", reg["wall"])
 
 
 sens_rows = []
@@ -707,10 +707,19 @@ c3 = ("**C3** (the single arm at the dual arm's `F_imp` loads its worst joint mo
           verdict(c3_h, c3_f), (" (per joint: " + "; ".join(c3_less) + ")") if c3_less else "",
           untested, n_both - len(c3_fail), n_both, 100.0 * (n_both - len(c3_fail)) / max(n_both, 1)))
 
-reg_s, reg_d = sens[("single", "bundled")], sens[("dual", "bundled")]
-c4_list = [(lab, c4(sens[(lab, "bundled")], pb)) for lab, pb in (("single", single_pb), ("dual", dual_pb))]
+reg_s, reg_d = region(map_s), region(map_d)   # the bundled problems' 1 cm maps
+c4_list = [(lab, c4(reg, pb)) for lab, reg, pb in (("single", reg_s, single_pb), ("dual", reg_d, dual_pb))]
 c4_var = sum(1 for (lab, name), reg in sens.items() if name != "bundled"
              and c4(reg, single_pb if lab == "single" else dual_pb))
+# The variants whose verdict differs from the bundled problem's (its 1 cm map).
+c4_flips = []
+for lab, ok in c4_list:
+    pb = single_pb if lab == "single" else dual_pb
+    flipped = [name + (" (no reachable cell)" if sens[(lab, name)]["reachable"] == 0 else "")
+               for name, _, _ in VARIANTS if c4(sens[(lab, name)], pb) != ok]
+    if flipped:
+        c4_flips.append("for the %s arm it %s with %s" % (lab, "fails" if ok else "holds",
+                                                           ", ".join(flipped)))
 
 
 def reg_text(reg):
@@ -721,11 +730,13 @@ def reg_text(reg):
 
 
 c4_text = ("**C4** (the optimal region runs along x at y around -0.3 m, read as: centroid within "
-      "%.2f m of y = -0.3 and x extent at least half the box): %s (single arm: %s; dual arm: "
-      "%s). With the assumptions varied it holds in %d of the %d variant maps." % (
+      "%.2f m of y = -0.3 and x extent at least half the box): %s (1 cm maps; single arm: %s; "
+      "dual arm: %s). With the assumptions varied (2 cm maps) it holds in %d of the %d variant "
+      "maps%s." % (
           C4_Y_TOL, verdict(["the " + l + " arm" for l, ok in c4_list if ok],
                             ["the " + l + " arm" for l, ok in c4_list if not ok], at="for"),
-          reg_text(reg_s), reg_text(reg_d), c4_var, 2 * len(VARIANTS)))
+          reg_text(reg_s), reg_text(reg_d), c4_var, 2 * len(VARIANTS),
+          (": " + "; ".join(c4_flips)) if c4_flips else ", the same verdict as the bundled problems"))
 
 # ---- 6. the documents -------------------------------------------------------------------------------
 machine = {}
@@ -854,9 +865,12 @@ doc = "\n\n".join([
     "Cells where the single arm at the dual arm's `F_imp` carries less at its worst joint than "
     "the dual arm (C3 fails there):\n\n" + c3_fail_md,
     "## 4. Sensitivity of the optimal region\n\nEach variant changes one thing in both bundled "
-    "problems and maps them again%s; the Jaccard index compares the region's cells with the "
-    "bundled problem's region (1: the same cells, 0: none in common). Commands:\n\n```sh\n%s\n```" % (
-        " on a 2 cm grid (`--quick`)" if args.quick else " on the default 1 cm grid", sens_cmds),
+    "problems and maps them again, on a 2 cm grid (16 x 41 points over the 0.3 x 0.8 m box; "
+    "the bundled problems too, so that the regions compare cell for cell; at 1 cm the 20 maps "
+    "would take most of the script's time budget, and section 3 has the bundled 1 cm maps). "
+    "The Jaccard index compares the region's cells with the bundled problem's region (1: the "
+    "same cells, 0: none in common; 0 also when a variant has no region). C4 is judged as in "
+    "the verdicts. Commands:\n\n```sh\n%s\n```" % sens_cmds,
     sens_md,
 ])
 with open(os.path.join(DOCS, "reproduction.md"), "w") as f:
