@@ -211,7 +211,7 @@ for fig, p in PAPER_POINTS:
     for panel, side, problem, mult, what in (
             ("a", "a", wsingle, None, "single arm"),
             ("b", "b", wdual, None, "dual arm"),
-            ("c", "a", wsingle, scale, "single arm at the dual's F_imp")):
+            ("c", "a", wsingle, scale, "single arm delivering the dual F_imp")):
         path = os.path.join(DOCS, "paper-fig%s-%s.svg" % (fig, panel))
         title = "Fig. %s (%s) %s" % (fig, panel, what)
         other = "b" if side == "a" else "a"
