@@ -118,6 +118,8 @@ struct Sample {
 // Feasible random stances of one branch, and the least-violating one seen.
 struct Archive {
   std::vector<Sample> feasible;
+  // feasible's indices by F_imp descending and by w_ii ascending (diverse_starts).
+  std::vector<int> by_F, by_w;
   std::vector<double> least_violating;
   double least_violation = std::numeric_limits<double>::infinity();
   int least_constraint = -1;
@@ -164,6 +166,14 @@ Archive build_archive(StanceEvaluator& ev, unsigned branch, int samples, std::ui
     }
   }
   if (!ar.feasible.empty()) ar.least_violation = 0;
+  ar.by_F.resize(ar.feasible.size());
+  for (std::size_t i = 0; i < ar.by_F.size(); ++i) ar.by_F[i] = static_cast<int>(i);
+  ar.by_w = ar.by_F;
+  // Stable sorts on the archive's order: the same starts whatever the thread count.
+  std::stable_sort(ar.by_F.begin(), ar.by_F.end(),
+                   [&](int a, int b) { return ar.feasible[a].F > ar.feasible[b].F; });
+  std::stable_sort(ar.by_w.begin(), ar.by_w.end(),
+                   [&](int a, int b) { return ar.feasible[a].w < ar.feasible[b].w; });
   return ar;
 }
 
@@ -191,7 +201,10 @@ const Sample* best_start(const Archive& ar, Goal goal, double bound) {
 constexpr double kTieBreak = 1e-3;
 
 // Subproblem levels: the anchors and lexicographic anchors are negative, eps levels >= 1.
-constexpr int kAnchorF = -1, kAnchorW = -2, kLexW = -3, kLexF = -4, kLexFBack = -5;
+constexpr int kAnchorF = -1, kAnchorW = -2, kLexW = -3, kLexF = -4, kLexFBack = -5, kClimbF = -6,
+              kDescendW = -7;
+// The local stages' budgets of the steps that refine an anchor (Solver::climb_ends).
+constexpr int kClimbBudget = 5;
 
 struct Task {
   Goal goal;
@@ -208,6 +221,10 @@ struct Task {
   // For goal max_F_imp: the weight of (w_ii / w_scale)^2 subtracted from F_imp / F_scale, a
   // tie-breaker among stances of (nearly) the same F_imp. 0 for the plain subproblem.
   double w_weight = 0;
+  // Only the local stages from `starts` (SLSQP, then Ipopt): no DIRECT, no archive start.
+  bool local_only = false;
+  // The local stages' budgets (polish_evaluations, refine_iterations) times this.
+  int local_budget = 1;
 };
 
 struct TaskResult {
@@ -220,9 +237,47 @@ struct TaskResult {
   bool cut_short = false;
 };
 
+// Starts from other basins than the archive's best: the best archive stances that meet the
+// task's level (w_ii <= bound for max_F_imp, F_imp >= bound for min_w_ii), taken in order of
+// the task's objective, each kept only if it lies at least kDiverseSpacing of the box (in
+// every coordinate's range, the largest difference) from those kept before, the best one
+// included; up to kDiverseStarts of them join `starts` (the best itself is best_start's).
+// The archive's best alone leaves whole elbow-branch basins unsearched where the feasible
+// set is split: on a random 3-arm cell, a least w_ii 5 % above the best known and a front
+// 0.9 % short of its hypervolume; these starts closed both gaps.
+constexpr int kDiverseStarts = 8;
+constexpr double kDiverseSpacing = 0.4;
+
+void diverse_starts(const Archive& ar, const Task& t, const StanceSubproblem& prob,
+                    std::vector<std::vector<double>>& starts) {
+  const int n = prob.dimension();
+  std::vector<double> lo(n), hi(n);
+  prob.bounds(lo.data(), hi.data());
+  const bool max_F = t.goal == Goal::max_F_imp;
+  std::vector<const Sample*> kept;
+  for (const int i : max_F ? ar.by_F : ar.by_w) {
+    if (static_cast<int>(kept.size()) > kDiverseStarts) break;
+    const Sample& s = ar.feasible[i];
+    if (max_F ? s.w > t.bound : s.F < t.bound) continue;
+    bool far = true;
+    for (const Sample* k : kept) {
+      double d = 0;
+      for (int c = 0; c < n && d < kDiverseSpacing; ++c)
+        d = std::max(d, std::abs(s.x[c] - k->x[c]) / std::max(hi[c] - lo[c], 1e-300));
+      if (d < kDiverseSpacing) {
+        far = false;
+        break;
+      }
+    }
+    if (far) kept.push_back(&s);
+  }
+  for (std::size_t k = 1; k < kept.size(); ++k) starts.push_back(kept[k]->x);
+}
+
 // The global stage of one subproblem on one branch: NLopt's DIRECT-L on the exact penalty,
-// and the archive's best start; the better feasible of the two (or, if neither is
-// feasible, DIRECT's least-penalised point as a start for the refinement).
+// the archive's best start and its diverse starts, the task's own starts, each polished by
+// SLSQP; the best feasible (or, if none is feasible, DIRECT's least-penalised point as a
+// start for the refinement). A local-only task has its own starts alone.
 TaskResult global_stage(StanceEvaluator& ev, const Task& t, const Archive& ar, double F_scale,
                         double w_scale, const SolveOptions& opt, const StopCondition& stop) {
   TaskResult r;
@@ -244,27 +299,31 @@ TaskResult global_stage(StanceEvaluator& ev, const Task& t, const Archive& ar, d
       r.found = true;
     }
   };
-  const detail::DirectSearch global =
-      detail::direct_search(prob, opt.global_evaluations * n, stop);
-  r.evaluations += global.result.evaluations;
-  r.nlopt_status = global.result.status;
-  r.cut_short |= global.result.cut_short;
   // The starts: DIRECT's best feasible point (else its least-penalised one), the archive's
   // best, the task's own; each polished by NLopt's SLSQP, and the best feasible kept.
   std::vector<std::vector<double>> starts;
-  starts.push_back(global.start);
-  if (const Sample* s = best_start(ar, t.goal, t.bound)) starts.push_back(s->x);
+  detail::DirectSearch global;
+  if (!t.local_only) {
+    global = detail::direct_search(prob, opt.global_evaluations * n, stop);
+    r.evaluations += global.result.evaluations;
+    r.nlopt_status = global.result.status;
+    r.cut_short |= global.result.cut_short;
+    starts.push_back(global.start);
+    if (const Sample* s = best_start(ar, t.goal, t.bound)) starts.push_back(s->x);
+    diverse_starts(ar, t, prob, starts);
+  }
   for (const Task::Start& st : t.starts)
     if (st.branch == t.branch) starts.push_back(st.x);
   for (const std::vector<double>& x : starts) {
     consider(x);
     if (opt.polish_evaluations <= 0 || stop.reached()) continue;
-    const NlpResult polished = detail::slsqp_polish(prob, x, opt.polish_evaluations, stop);
+    const NlpResult polished =
+        detail::slsqp_polish(prob, x, opt.polish_evaluations * t.local_budget, stop);
     r.evaluations += polished.evaluations;
     if (polished.feasible) consider(polished.x);
   }
   if (!r.found) {
-    r.x = global.result.x;
+    r.x = t.local_only ? std::vector<double>() : global.result.x;
     return r;
   }
   const StanceValue& v = ev.evaluate(r.x.data(), t.branch, false);
@@ -281,13 +340,14 @@ void refine_stage(StanceEvaluator& ev, const Task& t, double F_scale, double w_s
     r.cut_short = true;
     return;
   }
+  if (r.x.empty()) return;  // a local-only task with no start on any branch
   StanceSubproblem prob(ev, t.branch, t.goal, t.bound, F_scale, w_scale);
   prob.set_w_weight(t.w_weight);
   const int n = prob.dimension();
   std::vector<double> g(prob.num_constraints());
   RefineOptions ro;
   ro.stop = stop;
-  ro.max_iterations = opt.refine_iterations;
+  ro.max_iterations = opt.refine_iterations * t.local_budget;
   ro.feasibility_tolerance = kFeasibility;
   const NlpResult refined = ipopt_refine(prob, r.x, ro);
   r.evaluations += refined.evaluations;
@@ -386,6 +446,8 @@ std::string origin_of(int level) {
     case kLexW: return "anchor w_ii, then best F_imp";
     case kLexF: return "anchor F_imp, then least w_ii (tie-break)";
     case kLexFBack: return "anchor F_imp, then least w_ii, then best F_imp";
+    case kClimbF: return "anchor F_imp, climbed from the front's top";
+    case kDescendW: return "anchor w_ii, descended from the front's bottom";
     default: return "eps " + std::to_string(level);
   }
 }
@@ -532,7 +594,66 @@ class Solver {
     }
   }
 
-  // 3c. The lexicographic anchor at the best F_imp, last, when the front below it is known.
+  // 3c. Both ends again. An anchor's global stage can end on a worse local optimum than
+  // the levels next to it reach from their neighbours' starts (on a random 2 x 4-link
+  // rate-limited cell with 13 stance coordinates, two thirds of the best F_imp; on a random
+  // 3-arm cell, a least w_ii 5 % above the best known). So each anchor's subproblem runs
+  // once more, local stages only (SLSQP, Ipopt) at kClimbBudget times their budgets, from
+  // the kClimbStarts points of the front nearest that end, and again while that gains; the
+  // anchors are then the best found. (On that 13-coordinate cell one climb at 1x the
+  // budgets gained 2.5 % and stopped short of the best known F_imp; at 3x one climb
+  // reached it.) A better least w_ii gets its lexicographic anchor again, from it.
+  void climb_ends() {
+    constexpr int kClimbs = 3;
+    constexpr std::size_t kClimbStarts = 3;
+    bool climb_F = true, climb_w = true, w_gained = false;
+    for (int round = 0; round < kClimbs && (climb_F || climb_w) && !stop_.reached(); ++round) {
+      const std::vector<Eigen::Vector2d> objectives = found_objectives();
+      const std::vector<int> front = non_dominated(objectives);
+      if (front.empty()) break;
+      std::vector<Task> batch;
+      if (climb_F) {
+        Task top{Goal::max_F_imp, 0u, INFINITY, kClimbF};
+        for (std::size_t i = front.size(); i-- > 0 && top.starts.size() < kClimbStarts;)
+          top.starts.push_back({found_[front[i]].r.x, found_[front[i]].t.branch});
+        batch.push_back(std::move(top));
+      }
+      if (climb_w) {
+        Task bottom{Goal::min_w_ii, 0u, -INFINITY, kDescendW};
+        for (std::size_t i = 0; i < front.size() && bottom.starts.size() < kClimbStarts; ++i)
+          bottom.starts.push_back({found_[front[i]].r.x, found_[front[i]].t.branch});
+        batch.push_back(std::move(bottom));
+      }
+      for (Task& task : batch) {
+        task.local_only = true;
+        task.local_budget = kClimbBudget;
+      }
+      const double F_before = objectives[front.back()].x(), w_before = objectives[front.front()].y();
+      const std::vector<int> got = run_batch(std::move(batch));
+      int k = 0;
+      if (climb_F) {
+        climb_F = got[k] >= 0 && found_[got[k]].r.F > F_before * (1 + 1e-6);
+        ++k;
+      }
+      if (climb_w) {
+        climb_w = got[k] >= 0 && found_[got[k]].r.w < w_before - 1e-6 * std::max(1.0, w_before);
+        w_gained |= climb_w;
+      }
+    }
+    for (std::size_t i = 0; i < found_.size(); ++i) {
+      if (found_[i].r.F > found_[F_anchor_].r.F) F_anchor_ = static_cast<int>(i);
+      if (found_[i].r.w < found_[w_anchor_].r.w) w_anchor_ = static_cast<int>(i);
+    }
+    if (w_gained && !stop_.reached()) {
+      const Found wa = found_[w_anchor_];
+      Task lex{Goal::max_F_imp, 0u, wa.r.w + 1e-10 * std::max(1.0, wa.r.w), kLexW, {{wa.r.x, wa.t.branch}}};
+      lex.local_only = true;
+      lex.local_budget = kClimbBudget;
+      run_batch({lex});
+    }
+  }
+
+  // 3d. The lexicographic anchor at the best F_imp, last, when the front below it is known.
   // Where the best F_imp is the effective-mass bound's, F_imp = bound on a whole plateau of
   // stances and "maximise F_imp" ends anywhere on it: on the single arm at w_ii = 0.72
   // while 0.43 exists. "Least w_ii s.t. F_imp >= the best" does not work there: it is a
@@ -547,6 +668,7 @@ class Solver {
     const std::vector<Eigen::Vector2d> objectives = found_objectives();
     const std::vector<int> front = non_dominated(objectives);
     Task least_w{Goal::max_F_imp, 0u, INFINITY, kLexF, {{fa.r.x, fa.t.branch}}, kTieBreak};
+    least_w.local_budget = kClimbBudget;
     for (size_t i = front.size(); i-- > 0;) {
       const Found& f = found_[front[i]];
       if (f.r.F < fa.r.F * (1 - 1e-9)) {
@@ -557,7 +679,9 @@ class Solver {
     const std::vector<int> near = run_batch({least_w});
     if (near[0] >= 0 && !stop_.reached()) {
       const Found n = found_[near[0]];
-      run_batch({{Goal::max_F_imp, 0u, n.r.w, kLexFBack, {{n.r.x, n.t.branch}}}});
+      Task back{Goal::max_F_imp, 0u, n.r.w, kLexFBack, {{n.r.x, n.t.branch}}};
+      back.local_budget = kClimbBudget;
+      run_batch({back});
     }
   }
 
@@ -679,6 +803,7 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
   const int levels = opt.points - 2;
   const int even = solver.even_levels(levels);
   solver.adaptive_rounds(even, levels, opt.points + opt.points / 4);
+  solver.climb_ends();
   solver.lexicographic_F_anchor();
   solver.verify_and_filter();
   summarise(out);
