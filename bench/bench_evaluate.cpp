@@ -42,58 +42,17 @@
 #include "sawopt/model.hpp"
 #include "sawopt/problem.hpp"
 
+#include "alloc_counter.hpp"
 #include "naive_evaluate.hpp"
 
 // =========================================================================================
 // Allocation counting
 // =========================================================================================
 namespace {
-// Single-threaded benchmark: relaxed load + store (no locked read-modify-write), so the
-// counting costs the baseline next to nothing and is still free of data races.
+// operator new's calls, counted apart from malloc's (alloc_counter.hpp).
 std::atomic<unsigned long long> g_new_calls{0};
-std::atomic<unsigned long long> g_malloc_calls{0};
-inline void bump(std::atomic<unsigned long long>& c) {
-  c.store(c.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
-}
+using bench::bump;
 }  // namespace
-
-extern "C" {
-void* __libc_malloc(std::size_t);
-void __libc_free(void*);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-
-void* malloc(std::size_t n) noexcept {
-  bump(g_malloc_calls);
-  return __libc_malloc(n);
-}
-void free(void* p) noexcept { __libc_free(p); }
-void* calloc(std::size_t count, std::size_t size) noexcept {
-  bump(g_malloc_calls);
-  return __libc_calloc(count, size);
-}
-void* realloc(void* p, std::size_t n) noexcept {
-  bump(g_malloc_calls);
-  return __libc_realloc(p, n);
-}
-void* memalign(std::size_t alignment, std::size_t n) noexcept {
-  bump(g_malloc_calls);
-  return __libc_memalign(alignment, n);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t n) noexcept {
-  bump(g_malloc_calls);
-  return __libc_memalign(alignment, n);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t n) noexcept {
-  bump(g_malloc_calls);
-  if (alignment < sizeof(void*) || (alignment & (alignment - 1)) != 0) return EINVAL;
-  void* p = __libc_memalign(alignment, n);
-  if (!p) return ENOMEM;
-  *out = p;
-  return 0;
-}
-}  // extern "C"
 
 namespace {
 void* counted_new(std::size_t n) {
@@ -143,7 +102,7 @@ struct AllocSnapshot {
   unsigned long long news, mallocs;
   static AllocSnapshot now() {
     return {g_new_calls.load(std::memory_order_relaxed),
-            g_malloc_calls.load(std::memory_order_relaxed)};
+            bench::malloc_calls()};
   }
   unsigned long long total() const { return news + mallocs; }
 };

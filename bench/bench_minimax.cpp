@@ -7,7 +7,6 @@
 //
 //   bench_minimax [--seconds S]
 
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -18,49 +17,9 @@
 
 #include <Eigen/Core>
 
+#include "alloc_counter.hpp"
 #include "physics/minimax.hpp"
 
-namespace {
-unsigned long long g_allocations = 0;  // single-threaded
-}  // namespace
-
-extern "C" {
-void* __libc_malloc(std::size_t);
-void __libc_free(void*);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-
-void* malloc(std::size_t n) noexcept {
-  ++g_allocations;
-  return __libc_malloc(n);
-}
-void free(void* p) noexcept { __libc_free(p); }
-void* calloc(std::size_t count, std::size_t size) noexcept {
-  ++g_allocations;
-  return __libc_calloc(count, size);
-}
-void* realloc(void* p, std::size_t n) noexcept {
-  ++g_allocations;
-  return __libc_realloc(p, n);
-}
-void* memalign(std::size_t alignment, std::size_t n) noexcept {
-  ++g_allocations;
-  return __libc_memalign(alignment, n);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t n) noexcept {
-  ++g_allocations;
-  return __libc_memalign(alignment, n);
-}
-int posix_memalign(void** out, std::size_t alignment, std::size_t n) noexcept {
-  ++g_allocations;
-  if (alignment < sizeof(void*) || (alignment & (alignment - 1)) != 0) return EINVAL;
-  void* p = __libc_memalign(alignment, n);
-  if (!p) return ENOMEM;
-  *out = p;
-  return 0;
-}
-}  // extern "C"
 
 namespace {
 
@@ -91,7 +50,7 @@ void run(const char* label, int m, int d, bool simplex, double seconds) {
   double checksum = 0;
   long long solves = 0, pivots = 0;
   int failures = 0;
-  const unsigned long long allocations_before = g_allocations;
+  const unsigned long long allocations_before = bench::malloc_calls();
   const auto start = std::chrono::steady_clock::now();
   double elapsed = 0;
   while (elapsed < seconds) {
@@ -105,7 +64,7 @@ void run(const char* label, int m, int d, bool simplex, double seconds) {
     solves += static_cast<long long>(ps.size());
     elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
-  const unsigned long long allocations = g_allocations - allocations_before;
+  const unsigned long long allocations = bench::malloc_calls() - allocations_before;
   std::printf("%-24s m=%2d d=%d  %9.1f ns/solve  %5.2f pivots/solve  %llu allocations  %d not ok  (checksum %.6g)\n",
               label, m, d, 1e9 * elapsed / static_cast<double>(solves),
               static_cast<double>(pivots) / static_cast<double>(solves), allocations, failures,

@@ -56,6 +56,8 @@
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
 #include <pagmo/types.hpp>
+
+#include "pagmo_stance.hpp"
 #endif
 
 namespace {
@@ -133,40 +135,7 @@ DenseResult dense_front(const sawopt::StanceSpace& space, long samples, std::uin
 // ---- NSGA-II --------------------------------------------------------------------------------
 
 #ifdef SAWOPT_HAVE_PAGMO
-constexpr double kPenalty = 1e3;
-
-struct StanceUdp {
-  struct Context {
-    const sawopt::StanceSpace* space = nullptr;
-    std::unique_ptr<sawopt::StanceEvaluator> ev;
-  };
-  std::shared_ptr<Context> ctx;  // copies share one evaluator: NSGA-II evaluates serially
-
-  StanceUdp() = default;
-  explicit StanceUdp(const sawopt::StanceSpace& space) : ctx(std::make_shared<Context>()) {
-    ctx->space = &space;
-    ctx->ev = std::make_unique<sawopt::StanceEvaluator>(space, std::nullopt);
-  }
-  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
-    const unsigned b = static_cast<unsigned>(std::lround(x.back()));
-    const sawopt::StanceValue& v = ctx->ev->evaluate(x.data(), b, false);
-    if (v.status != sawopt::EvalStatus::ok) return {2 * kPenalty, 2 * kPenalty};
-    const double excess = v.g.maxCoeff();
-    if (excess > 0) return {kPenalty + excess, kPenalty + excess};
-    return {-v.F_imp, v.w_ii};
-  }
-  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
-    const int n = ctx->ev->dimension();
-    pagmo::vector_double lo(n + 1), hi(n + 1);
-    ctx->ev->bounds(lo.data(), hi.data());
-    lo[n] = 0;
-    hi[n] = ctx->space->num_branches() - 1;
-    return {lo, hi};
-  }
-  pagmo::vector_double::size_type get_nobj() const { return 2; }
-  pagmo::vector_double::size_type get_nix() const { return 1; }
-  std::string get_name() const { return "sawopt stance (penalised)"; }
-};
+using bench::StanceUdp;
 
 struct NsgaResult {
   Front front;

@@ -78,6 +78,8 @@
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
 #include <pagmo/types.hpp>
+
+#include "pagmo_stance.hpp"
 #endif
 
 namespace {
@@ -277,61 +279,9 @@ Verified verify_set(Verifier& verifier, const sawopt::ParetoSet& set) {
 // ---- NSGA-II --------------------------------------------------------------------------------
 
 #ifdef SAWOPT_HAVE_PAGMO
-constexpr double kPenalty = 1e3;
 constexpr int kPopulation = 100;  // a multiple of 4, as pagmo's NSGA-II requires
-
-struct ArchivedStance {
-  Eigen::Vector2d fw;
-  std::vector<double> x;  // stance coordinates, the branch gene last
-};
-
-struct StanceUdp {
-  struct Context {
-    const sawopt::StanceSpace* space = nullptr;
-    std::unique_ptr<sawopt::StanceEvaluator> ev;
-    std::vector<ArchivedStance> archive;  // feasible stances seen, pruned to non-dominated
-    std::size_t prune_at = 20000;         // archive size that triggers the next prune
-  };
-  std::shared_ptr<Context> ctx;  // copies share one evaluator: NSGA-II evaluates serially
-
-  StanceUdp() = default;
-  explicit StanceUdp(const sawopt::StanceSpace& space) : ctx(std::make_shared<Context>()) {
-    ctx->space = &space;
-    ctx->ev = std::make_unique<sawopt::StanceEvaluator>(space, std::nullopt);
-  }
-  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
-    const unsigned b = static_cast<unsigned>(std::lround(x.back()));
-    const sawopt::StanceValue& v = ctx->ev->evaluate(x.data(), b, false);
-    if (v.status != sawopt::EvalStatus::ok) return {2 * kPenalty, 2 * kPenalty};
-    const double excess = v.g.size() ? v.g.maxCoeff() : 0.0;
-    if (excess > 0) return {kPenalty + excess, kPenalty + excess};
-    ctx->archive.push_back({Eigen::Vector2d(v.F_imp, v.w_ii), x});
-    if (ctx->archive.size() >= ctx->prune_at) {
-      prune();
-      // Twice what survives, so that a large non-dominated set is not re-sorted every call.
-      ctx->prune_at = std::max<std::size_t>(20000, 2 * ctx->archive.size());
-    }
-    return {-v.F_imp, v.w_ii};
-  }
-  void prune() const {
-    Front fw;
-    for (const ArchivedStance& a : ctx->archive) fw.push_back(a.fw);
-    std::vector<ArchivedStance> kept;
-    for (const std::size_t i : bench::non_dominated_indices(fw)) kept.push_back(ctx->archive[i]);
-    ctx->archive = std::move(kept);
-  }
-  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
-    const int n = ctx->ev->dimension();
-    pagmo::vector_double lo(n + 1), hi(n + 1);
-    ctx->ev->bounds(lo.data(), hi.data());
-    lo[n] = 0;
-    hi[n] = ctx->space->num_branches() - 1;
-    return {lo, hi};
-  }
-  pagmo::vector_double::size_type get_nobj() const { return 2; }
-  pagmo::vector_double::size_type get_nix() const { return 1; }
-  std::string get_name() const { return "sawopt stance (penalised)"; }
-};
+using bench::ArchivedStance;
+using bench::StanceUdp;
 
 struct NsgaResult {
   std::vector<ArchivedStance> archive;  // non-dominated feasible stances it evaluated
@@ -341,7 +291,7 @@ struct NsgaResult {
 
 NsgaResult run_nsga2(const sawopt::StanceSpace& space, long max_evaluations, unsigned seed) {
   const auto t0 = clock_type::now();
-  StanceUdp udp(space);
+  StanceUdp udp(space, /*keep_archive=*/true);
   pagmo::problem prob{udp};
   const double n = static_cast<double>(space.dimension(true) + 1);
   NsgaResult r;
