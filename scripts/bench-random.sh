@@ -2,7 +2,8 @@
 # Runs bench/bench_random (solve() on seeded random problems against a long independent
 # reference; see the comment at the top of bench/bench_random.cpp) and writes
 # docs/benchmarks-random.md: the machine, the command, a table of every problem's result
-# and the whole output.
+# and the whole output; the table also goes into docs/benchmarks.md, "Random problems"
+# (scripts/embed_random_results.py).
 #   bash scripts/bench-random.sh [--quick] [BENCH_RANDOM_ARGS...]
 #   bash scripts/bench-random.sh --write-doc DIR
 #
@@ -127,6 +128,7 @@ with open("docs/benchmarks-random.md", "w") as f:
     f.write("\n".join(lines) + "\n")
 print("bench-random.sh: wrote docs/benchmarks-random.md (%d problems)" % len(rows), file=sys.stderr)
 PY
+  python3 scripts/embed_random_results.py
 }
 
 case "${1:-}" in
