@@ -16,11 +16,11 @@ comparison at x = 0.5 m (OUT/compare.json). It then
      a documentation figure of the numbers below, not a figure of one result file, so it
      does not belong to the library's plot layer);
   4. maps both problems with the assumptions the paper leaves open varied (centres of mass,
-     joint ranges, blade, rate limits) on a 2 cm grid and compares their optimal regions with
-     the bundled problems' on the same grid;
+     joint ranges, blade, rate limits) and compares their optimal regions with the bundled
+     problems' on the same grid (1 cm; with --quick 2 cm);
   5. writes docs/reproduction.md (every table, figure and command) and OUT/paper-summary.md
      (the README's paragraph, verdicts computed from the numbers).
---quick only says in the documents that reproduce.sh ran with --quick.
+--quick: the variants on a 2 cm grid, for trying the script (the documents say so).
 """
 
 import argparse
@@ -560,9 +560,10 @@ VARIANTS = [
     ("rates-half", "rate limits halved", scale_rates(0.5)),
     ("rates-double", "rate limits doubled", scale_rates(2.0)),
 ]
-# A 2 cm grid over the paper's 0.3 x 0.8 m box, for the bundled problems too, so that the
-# regions compare cell for cell: 20 maps at 1 cm would take most of the script's 6 minutes.
-grid_args = ["--grid", "16", "41"]
+# The default 1 cm grid, the bundled problems' regions from reproduce.sh's maps; with --quick a
+# 2 cm grid over the paper's 0.3 x 0.8 m box, the bundled problems mapped on it too, so that
+# the regions compare cell for cell.
+grid_args = ["--grid", "16", "41"] if args.quick else []
 
 
 def region(m):
@@ -592,10 +593,13 @@ def jaccard(reg, base):
 
 
 sens = {}   # (problem, variant) -> region
-for label, pb in (("single", single_pb), ("dual", dual_pb)):
-    path = dump(pb, os.path.join(OUT, "variants", pb["name"] + "-bundled.json"))
-    base = region(json.loads(run("map-%s-bundled-2cm.json" % label,
-                                 [S, "map", path, "--quiet"] + grid_args)))
+for label, pb, base_map in (("single", single_pb, map_s), ("dual", dual_pb, map_d)):
+    if args.quick:
+        path = dump(pb, os.path.join(OUT, "variants", pb["name"] + "-bundled.json"))
+        base = region(json.loads(run("map-%s-bundled-2cm.json" % label,
+                                     [S, "map", path, "--quiet"] + grid_args)))
+    else:
+        base = region(base_map)
     sens[(label, "bundled")] = base
     for name, what, change in VARIANTS:
         v = copy.deepcopy(pb)
@@ -731,7 +735,7 @@ def reg_text(reg):
 
 c4_text = ("**C4** (the optimal region runs along x at y around -0.3 m, read as: centroid within "
       "%.2f m of y = -0.3 and x extent at least half the box): %s (1 cm maps; single arm: %s; "
-      "dual arm: %s). With the assumptions varied (2 cm maps) it holds in %d of the %d variant "
+      "dual arm: %s). With the assumptions varied it holds in %d of the %d variant "
       "maps%s." % (
           C4_Y_TOL, verdict(["the " + l + " arm" for l, ok in c4_list if ok],
                             ["the " + l + " arm" for l, ok in c4_list if not ok], at="for"),
@@ -865,12 +869,12 @@ doc = "\n\n".join([
     "Cells where the single arm at the dual arm's `F_imp` carries less at its worst joint than "
     "the dual arm (C3 fails there):\n\n" + c3_fail_md,
     "## 4. Sensitivity of the optimal region\n\nEach variant changes one thing in both bundled "
-    "problems and maps them again, on a 2 cm grid (16 x 41 points over the 0.3 x 0.8 m box; "
-    "the bundled problems too, so that the regions compare cell for cell; at 1 cm the 20 maps "
-    "would take most of the script's time budget, and section 3 has the bundled 1 cm maps). "
-    "The Jaccard index compares the region's cells with the bundled problem's region (1: the "
+    "problems and maps them again, %s. The Jaccard index compares the region's cells with the bundled problem's region (1: the "
     "same cells, 0: none in common; 0 also when a variant has no region). C4 is judged as in "
-    "the verdicts. Commands:\n\n```sh\n%s\n```" % sens_cmds,
+    "the verdicts. Commands:\n\n```sh\n%s\n```" % (
+        "on a 2 cm grid (16 x 41 points over the 0.3 x 0.8 m box, `--quick`), the bundled "
+        "problems too, so that the regions compare cell for cell" if args.quick else
+        "on the default 1 cm grid, as the bundled problems' maps of section 3", sens_cmds),
     sens_md,
 ])
 with open(os.path.join(DOCS, "reproduction.md"), "w") as f:

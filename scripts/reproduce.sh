@@ -15,8 +15,8 @@
 # processor, cores, load average before and after, date, commit), docs/reproduction.md and
 # the block of README.md between <!-- reproduce:begin --> and <!-- reproduce:end -->.
 #
-#   --quick            fewer repetitions and a smaller dense reference (for trying the script;
-#                      the documents say so)
+#   --quick            fewer repetitions, a smaller dense reference and the assumption variants
+#                      on a 2 cm grid (for trying the script; the documents say so)
 #   SAWOPT_BUILD_DIR   build directory (default: build)
 #   SAWOPT_JOBS        parallel build jobs (default: 2)
 # Timings depend on the machine and on what else runs on it: run it on a quiet machine and
