@@ -625,7 +625,7 @@ for label, pb in (("single", single_pb), ("dual", dual_pb)):
     base = sens[(label, "bundled")]
     sens_rows.append(region_row(label, "bundled", "bundled problem", base, base, pb))
     for name, what, _ in VARIANTS:
-        sens_rows.append(region_row(label, name, what, sens[(label, name)], base, pb))
+        sens_rows.append(region_row(label, name, "%s (`%s`)" % (what, name), sens[(label, name)], base, pb))
 sens_md = table(["arm", "variant", "reachable cells", "region cells", "region x (m)",
                  "region y (m)", "centroid (m)", "Jaccard with bundled", "C4", "wall s"],
                 sens_rows)
@@ -705,10 +705,14 @@ c3_h = [xy(p["contact_point"]) for _, p in both_paper if c3_point(p)[0]]
 c3_f = [xy(p["contact_point"]) for _, p in both_paper if not c3_point(p)[0]]
 c3_less = ["at %s the single arm scaled carries less at %s" % (xy(p["contact_point"]), "; ".join(c3_point(p)[1]))
            for _, p in both_paper if c3_point(p)[1]]
+c3_every = [xy(p["contact_point"]) for _, p in both_paper if not c3_point(p)[1]]
 c3 = ("**C3** (the single arm at the dual arm's `F_imp` loads its worst joint more than the dual "
       "arm does): %s at the paper's points%s%s. Over the map it holds in %d of the %d cells "
       "(%.0f %%)." % (
-          verdict(c3_h, c3_f), (" (per joint: " + "; ".join(c3_less) + ")") if c3_less else "",
+          verdict(c3_h, c3_f),
+          ((" (per joint: " + "; ".join(c3_less) + ")") if c3_less else "") +
+          ((" (at %s at every joint too: each joint of the single arm, scaled, carries more than "
+            "the same joint of either dual arm)" % ", ".join(c3_every)) if c3_every else ""),
           untested, n_both - len(c3_fail), n_both, 100.0 * (n_both - len(c3_fail)) / max(n_both, 1)))
 
 reg_s, reg_d = region(map_s), region(map_d)   # the bundled problems' 1 cm maps
