@@ -230,7 +230,7 @@ for fig, p in PAPER_POINTS:
             if unreach_why.get((fig, missing)):
                 lines.append("Without rate limits it reaches the point: the rate limits exclude it.")
             elif (fig, missing) in unreach_why:
-                lines.append("Not even without rate limits: the joint ranges and tool angle exclude it.")
+                lines.append("Not even without rate limits: its reach, joint ranges or tool-angle bounds exclude it.")
             if panel == "c":
                 lines.append("So panel (c), the single arm at the dual arm's F_imp, cannot be drawn.")
             placeholder_svg(path, "%s at %s: not drawn" % (title, where), lines)
