@@ -231,6 +231,19 @@ TEST_CASE("spatial: planar problems written in space give the planar impulses") 
       CHECK(std::abs(e.joint_forces_W(2, i)) <= tol * scale);
       CHECK(close(e.S_F.block<2, 2>(3 * i, 0), p.S.middleRows<2>(2 * i), tol, s_scale));
     }
+    // Where the welds are redundant, the least-norm weld impulses of maximal coordinates.
+    const ref::SpatialMaximalResult r = ref::spatial_maximal(model.problem(), q, s);
+    REQUIRE_FALSE(r.singular);
+    CHECK(close(e.joint_forces_W, r.joint_forces, 1e-9, scale));
+    // Moments on the scale of the forces times a metre: a planar joint's moment impulses
+    // vanish (free about z, nothing out of the plane), and only round-off remains.
+    CHECK(close(e.joint_moments_W, r.joint_moments, 1e-9, scale));
+    CHECK(close(e.grasp_forces_W, r.grasp_forces, 1e-9, scale));
+    CHECK(close(e.grasp_moments_W, r.grasp_moments, 1e-9, scale));
+    CHECK(close(e.S_M, r.S_M, 1e-9, s_scale));
+    // An in-plane blow loads nothing out of the plane: no force along z, no moment in it.
+    CHECK(e.joint_forces_W.row(2).cwiseAbs().maxCoeff() <= 1e-12 * scale);
+    CHECK(e.joint_moments_W.cwiseAbs().maxCoeff() <= 1e-12 * scale);
     return model.redundant_constraints();
   };
 
@@ -260,6 +273,39 @@ TEST_CASE("spatial: planar problems written in space give the planar impulses") 
   }
 }
 
+TEST_CASE("spatial: redundant welds carry an out-of-plane blow by their least-norm impulses") {
+  // A planar closed chain in space, struck along a direction out of its plane: the
+  // out-of-plane share is carried by the joints and welds alone, and how the redundant
+  // welds share it is the least-norm choice of maximal coordinates.
+  std::mt19937_64 rng(271);
+  ref::RandomOptions options;
+  options.min_arms = 2;
+  int compared = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    CAPTURE(trial);
+    const ref::RandomCase c = ref::random_case(rng, options);
+    SpatialProblem p = ref::embed_planar(c.problem);
+    p.task.n_W = Eigen::Vector3d(p.task.n_W.x(), p.task.n_W.y(), 0.7).normalized();
+    const SpatialModel model(p);
+    SpatialData data(model);
+    const SpatialEvaluation& e = sawopt::evaluate(model, data, c.q, c.s);
+    const ref::SpatialMaximalResult r = ref::spatial_maximal(model.problem(), c.q, c.s);
+    REQUIRE(e.status == EvalStatus::ok);
+    REQUIRE_FALSE(r.singular);
+    CHECK(model.redundant_constraints() == 3 * (model.num_arms() - 1));
+    const double scale = r.joint_forces.cwiseAbs().maxCoeff();
+    CHECK(e.grasp_forces_W.row(2).cwiseAbs().maxCoeff() > 1e-3 * scale);  // loaded out of plane
+    CHECK(close(e.F_imp, r.F_imp, 1e-9));
+    CHECK(close(e.joint_forces_W, r.joint_forces, 1e-9, scale));
+    CHECK(close(e.joint_moments_W, r.joint_moments, 1e-9, scale));
+    CHECK(close(e.grasp_forces_W, r.grasp_forces, 1e-9, scale));
+    CHECK(close(e.grasp_moments_W, r.grasp_moments, 1e-9, scale));
+    CHECK(close(e.w_ii, r.w_ii, 1e-9));
+    ++compared;
+  }
+  CHECK(compared == 20);
+}
+
 TEST_CASE("spatial: armature is resisted by the joint's moment about its axis") {
   std::mt19937_64 rng(9);
   ref::SpatialRandomOptions options;
@@ -277,14 +323,13 @@ TEST_CASE("spatial: armature is resisted by the joint's moment about its axis") 
     REQUIRE(e.status == EvalStatus::ok);
     // The rotors add inertia: the mechanism is no lighter at C.
     CHECK(e.effective_mass >= bare_mass * (1 - 1e-12));
+    // The gear passes the rotor's impulse: the joint's moment about its axis is
+    // -armature dqdot (the joint's row of the impulse equations).
     for (int i = 0; i < model.num_joints(); ++i) {
       const double armature = c.problem.arms[0].joints[i].armature;
       CHECK(std::abs(e.joint_moments_W.col(i).dot(e.axes_W.col(i)) +
                      armature * e.joint_rate_jump[i]) <= 1e-9 * e.F_imp);
     }
-    // The balance with the rotors: each joint's generalized impulse from the joint's own
-    // row of the equations (momentum beyond the joint about its axis) is checked above;
-    // the ground still takes what the bodies and rotors do not.
   }
 }
 
