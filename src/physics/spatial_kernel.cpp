@@ -64,6 +64,7 @@ Eigen::Matrix3d axis_rotation(const Eigen::Vector3d& axis, double angle) {
 }  // namespace
 
 struct SpatialData::Scratch {
+  using MatrixX3 = Eigen::Matrix<double, Eigen::Dynamic, 3>;
   // Per joint (index in q): link frame, joint origin and axis, link com, link inertia in W.
   std::vector<Eigen::Matrix3d> R_W_link, I_W_link;
   Eigen::Matrix3Xd p_W_joint, axis_W, p_W_com;
@@ -74,24 +75,31 @@ struct SpatialData::Scratch {
   Eigen::Vector3d p_WT, p_W_Tcom;
   Eigen::Matrix3d I_W_tool;
 
-  Eigen::MatrixXd G, M, B, MZ, U3, R3, Lambda3, Z;
+  // The impulsive equations, sized for the model's generic rank of G (so that evaluate()
+  // allocates nothing): n = J + 6 coordinates, 6N weld rows, `free` = n - rank motions.
+  Eigen::MatrixXd G, M, B, ZtM, MZ;
+  MatrixX3 ZtBt, X, X2, U3, R3, VtR, Lambda3;
   Eigen::JacobiSVD<Eigen::MatrixXd> svd;
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig;
-  Eigen::HouseholderQR<Eigen::Matrix<double, Eigen::Dynamic, 3>> qr;
+  Eigen::HouseholderQR<MatrixX3> qr;
   // Per-link response per unit impulse (3 x 3 each): com velocity and angular velocity.
   std::vector<Eigen::Matrix3d> v_com, omega;
 
-  Scratch(int joints, int arms)
+  Scratch(int joints, int arms, int rank)
+      : Scratch(joints, arms, std::max(0, joints + 6 - rank), 0) {}
+  Scratch(int joints, int arms, int free, int /*tag*/)
       : R_W_link(joints), I_W_link(joints), p_W_joint(3, joints), axis_W(3, joints),
         p_W_com(3, joints), R_W_last(arms), p_W_last(3, arms),
         G(6 * arms, joints + 6), M(joints + 6, joints + 6), B(3, joints + 6),
-        MZ(joints + 6, joints + 6), U3(joints + 6, 3), R3(joints + 6, 3), Lambda3(6 * arms, 3),
+        ZtM(free, joints + 6), MZ(free, free), ZtBt(free, 3), X(free, 3), X2(free, 3),
+        U3(joints + 6, 3), R3(joints + 6, 3), VtR(joints + 6 - free, 3), Lambda3(6 * arms, 3),
         svd(6 * arms, joints + 6, Eigen::ComputeFullU | Eigen::ComputeFullV),
-        eig(joints + 6), qr(3 * joints, 3), v_com(joints), omega(joints) {}
+        eig(free), qr(3 * joints, 3), v_com(joints), omega(joints) {}
 };
 
 SpatialData::SpatialData(const SpatialModel& model)
-    : scratch_(new Scratch(model.num_joints(), model.num_arms())) {
+    : scratch_(new Scratch(model.num_joints(), model.num_arms(),
+                           6 * model.num_arms() - model.redundant_constraints())) {
   const int jn = model.num_joints(), arms = model.num_arms();
   for (int a = 0; a < arms; ++a) joints_per_arm_.push_back(model.num_joints(a));
   result.S_F.setZero(3 * jn, 3);
@@ -289,20 +297,26 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
   if (free == 0) return out;
   const auto Z = w.svd.matrixV().rightCols(free);
 
-  // Motion per unit impulse at C: dv = Z (Z^T M Z)^-1 Z^T B^T F.
+  // Motion per unit impulse at C: dv = Z (Z^T M Z)^-1 Z^T B^T F. (The buffers have the
+  // generic sizes; at a posture with more rank than the model found they are resized.)
   assemble_inertia(model, w);
   const Eigen::Vector3d r_C = out.p_WC - w.p_W_Tcom;
   w.B.setZero();
   w.B.block<3, 3>(0, tool) = Eigen::Matrix3d::Identity();
   w.B.block<3, 3>(0, tool + 3) = -skew(r_C);
-  w.MZ.topLeftCorner(free, free).noalias() = Z.transpose() * w.M * Z;
-  w.eig.compute(w.MZ.topLeftCorner(free, free));
+  w.ZtM.noalias() = Z.transpose() * w.M;
+  w.MZ.noalias() = w.ZtM * Z;
+  w.eig.compute(w.MZ);
   const Eigen::VectorXd& mu = w.eig.eigenvalues();  // ascending
   if (!(mu[free - 1] > 0) || mu[0] <= kReducedInertiaTolerance * mu[free - 1]) return out;
   const Eigen::MatrixXd& Q = w.eig.eigenvectors();
-  w.U3.noalias() = Z * (Q * (mu.cwiseInverse().asDiagonal() *
-                             (Q.transpose() * (Z.transpose() * w.B.transpose()))));
-  Eigen::Matrix3d A = w.B * w.U3;
+  w.ZtBt.noalias() = Z.transpose() * w.B.transpose();
+  w.X.noalias() = Q.transpose() * w.ZtBt;
+  w.X = mu.cwiseInverse().asDiagonal() * w.X;
+  w.X2.noalias() = Q * w.X;
+  w.U3.noalias() = Z * w.X2;
+  Eigen::Matrix3d A;
+  A.noalias() = w.B * w.U3;
   A = 0.5 * (A + A.transpose()).eval();
   out.A_W = A;
 
@@ -320,9 +334,9 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
   w.R3.noalias() = w.M * w.U3;
   w.R3 -= w.B.transpose();
   const Eigen::VectorXd& sigma = w.svd.singularValues();
-  w.Lambda3.noalias() =
-      w.svd.matrixU().leftCols(rank) *
-      (sigma.head(rank).cwiseInverse().asDiagonal() * (w.svd.matrixV().leftCols(rank).transpose() * w.R3));
+  w.VtR.noalias() = w.svd.matrixV().leftCols(rank).transpose() * w.R3;
+  w.VtR = sigma.head(rank).cwiseInverse().asDiagonal() * w.VtR;
+  w.Lambda3.noalias() = w.svd.matrixU().leftCols(rank) * w.VtR;
 
   // Joint impulses by Newton-Euler (module comment), per unit impulse.
   for (int a = 0; a < arms; ++a) {
@@ -330,11 +344,12 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
     Eigen::Matrix3d omega = Eigen::Matrix3d::Zero();
     for (int k = 0; k < count; ++k) {
       const int i = first + k;
-      omega += w.axis_W.col(i) * w.U3.row(i);
+      omega.noalias() += w.axis_W.col(i) * w.U3.row(i);
       w.omega[i] = omega;
       Eigen::Matrix3d v = Eigen::Matrix3d::Zero();
       for (int j = first; j <= i; ++j) {
-        v += w.axis_W.col(j).cross(w.p_W_com.col(i) - w.p_W_joint.col(j)) * w.U3.row(j);
+        v.noalias() +=
+            w.axis_W.col(j).cross(w.p_W_com.col(i) - w.p_W_joint.col(j)) * w.U3.row(j);
       }
       w.v_com[i] = v;
     }
@@ -359,7 +374,7 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
     out.joint_forces_W.col(i) = out.S_F.middleRows<3>(3 * i) * out.F_ext_W;
     out.joint_moments_W.col(i) = out.S_M.middleRows<3>(3 * i) * out.F_ext_W;
   }
-  out.joint_rate_jump = w.U3.topRows(jn) * out.F_ext_W;
+  out.joint_rate_jump.noalias() = w.U3.topRows(jn) * out.F_ext_W;
   out.tool_velocity_jump_W = w.U3.middleRows<3>(tool) * out.F_ext_W;
   out.tool_angular_velocity_jump_W = w.U3.middleRows<3>(tool + 3) * out.F_ext_W;
   // sqrt(det(S_F^T S_F)) = |det R| of S_F = Q R, which keeps its accuracy where S_F is
