@@ -376,6 +376,45 @@ TEST_CASE("spatial: a stretched-out single joint cannot move C along n: singular
   CHECK(close(e.F_imp, I_axis / 0.25, 1e-12));
 }
 
+TEST_CASE("spatial: welds that lose rank beyond the generic redundancy make a posture singular") {
+  // Two planar arms in space, each a link and a wrist, holding a tool: a parallelogram of
+  // unit sides (bases 1 m apart, the grasps 1 m apart). At q = 0 both arms lie on the x
+  // axis, so a force along that line loads no joint of either: one rank more than the
+  // plane's three out-of-plane rows is lost.
+  auto arm = [](const std::string& name, const sawopt::Pose& base, const sawopt::Pose& grasp) {
+    sawopt::SpatialArm a;
+    a.name = name;
+    a.base = base;
+    a.joints.push_back({"shoulder", {}, Eigen::Vector3d::UnitZ(), {}, {}, 0});
+    a.joints.push_back({"wrist", {{1, 0, 0}, {0, 0, 0}}, Eigen::Vector3d::UnitZ(), {}, {}, 0});
+    a.links.push_back({"link", 1.0, {0.5, 0, 0}, {0.1, 0, 0, 0.1, 0, 0.1}});
+    a.links.push_back({"hand", 0.0, {0, 0, 0}, {}});
+    a.grasp = grasp;
+    return a;
+  };
+  SpatialProblem p;
+  p.arms.push_back(arm("left", {}, {}));
+  p.arms.push_back(arm("right", {{1, 0, 0}, {0, 0, 0}}, {{1, 0, 0}, {0, 0, 0}}));
+  p.tool = {"tool", 1.0, {0.5, 0.1, 0}, {0.1, 0, 0, 0.1, 0, 0.1}, {0, 0.2, 0}, {1, 0.2, 0}};
+  p.task.n_W = {0, 1, 0};
+  p.task.speed = 1;
+  const SpatialModel model(p);
+  CHECK(model.redundant_constraints() == 3);
+  SpatialData data(model);
+  const SpatialEvaluation& e = sawopt::evaluate(model, data, Eigen::VectorXd::Zero(4), 0.5);
+  CHECK(e.closure_residual < 1e-15);
+  CHECK(e.redundant_constraints == 4);
+  CHECK(e.status == EvalStatus::singular);
+  // Off that line (the parallelogram turned: both links by 0.3, the wrists back by 0.3,
+  // the tool translated), the same mechanism is regular again.
+  Eigen::VectorXd q(4);
+  q << 0.3, -0.3, 0.3, -0.3;
+  const SpatialEvaluation& turned = sawopt::evaluate(model, data, q, 0.5);
+  CHECK(turned.closure_residual < 1e-12);
+  CHECK(turned.redundant_constraints == 3);
+  CHECK(turned.status == EvalStatus::ok);
+}
+
 TEST_CASE("spatial: the model rejects bad problems, naming the field") {
   std::mt19937_64 rng(1);
   const ref::SpatialRandomCase c = ref::random_spatial_case(rng);
