@@ -641,26 +641,29 @@ def who_missing(p):
     return " and ".join(arms) + " arm" + ("s" if len(arms) > 1 else "")
 
 
-def verdict(holds_at, fails_at, at="at"):
+def verdict(holds_at, fails_at, at="at", where=""):
+    """'holds' or 'fails' (then `where`, e.g. 'at (0.30, -0.30)'), or where each."""
     if holds_at and not fails_at:
-        return "holds"
+        return ("holds " + where).strip()
     if fails_at and not holds_at:
-        return "fails"
+        return ("fails " + where).strip()
     if not holds_at and not fails_at:
         return "cannot be tested"
     return "holds %s %s, fails %s %s" % (at, ", ".join(holds_at), at, ", ".join(fails_at))
 
 
+# "at (0.30, -0.30)": the paper's points that both arms reach, where the verdicts are tested.
+paper_at = ("at " + ", ".join(xy(p["contact_point"]) for _, p in both_paper)) if both_paper else \
+    "at the paper's points"
 untested = "; %s not tested (%s)" % (", ".join(xy(p["contact_point"]) for _, p in not_both), ", ".join(
     "the %s cannot reach %s" % (who_missing(p), xy(p["contact_point"])) for _, p in not_both)) if not_both else ""
 
 c1_h = [xy(p["contact_point"]) for _, p in both_paper if p["area_ratio_b_over_a"]["external"] > 1]
 c1_f = [xy(p["contact_point"]) for _, p in both_paper if p["area_ratio_b_over_a"]["external"] <= 1]
-c1 = ("**C1** (the dual arm's external impulse curve encloses more area): %s at the paper's "
-      "points%s%s. Over the map, in the %d cells both reach, the dual arm's external curve "
+c1 = ("**C1** (the dual arm's external impulse curve encloses more area): %s%s%s. Over the map, in the %d cells both reach, the dual arm's external curve "
       "(of the best-`F_imp` postures) is the larger in %d (%.0f %%), its best `F_imp` in %d "
       "(%.0f %%)." % (
-          verdict(c1_h, c1_f),
+          verdict(c1_h, c1_f, where=paper_at),
           " (area ratio %s)" % ", ".join(f2(p["area_ratio_b_over_a"]["external"]) for _, p in both_paper)
           if both_paper else "", untested, n_both, dual_area_wins,
           100.0 * dual_area_wins / max(n_both, 1), dual_wins, 100.0 * dual_wins / max(n_both, 1)))
@@ -687,7 +690,7 @@ def c2_reading(test, what, value):
 
 
 if both_paper:
-    c2_points = "at the paper's points, %s; %s%s" % (
+    c2_points = "%s, %s; %s%s" % (paper_at,
         c2_reading(c2_along, "the worst joint impulse along the cut, within a factor %.1f," % IDENTICAL_WITHIN,
                    lambda p: worst(p["b"]) / worst(p["a"])),
         c2_reading(c2_area, "the largest internal curve's area, within %.2f," % IDENTICAL_WITHIN ** 2,
@@ -707,12 +710,14 @@ c3_less = ["at %s the single arm scaled carries less at %s" % (xy(p["contact_poi
            for _, p in both_paper if c3_point(p)[1]]
 c3_every = [xy(p["contact_point"]) for _, p in both_paper if not c3_point(p)[1]]
 c3 = ("**C3** (the single arm at the dual arm's `F_imp` loads its worst joint more than the dual "
-      "arm does): %s at the paper's points%s%s. Over the map it holds in %d of the %d cells "
+      "arm does): %s%s%s. Over the map it holds in %d of the %d cells "
       "(%.0f %%)." % (
-          verdict(c3_h, c3_f),
+          verdict(c3_h, c3_f, where=paper_at),
           ((" (per joint: " + "; ".join(c3_less) + ")") if c3_less else "") +
-          ((" (at %s at every joint too: each joint of the single arm, scaled, carries more than "
-            "the same joint of either dual arm)" % ", ".join(c3_every)) if c3_every else ""),
+          ((" (and at every joint there%s: each joint of the single arm, scaled, carries more "
+            "than the same joint of either dual arm)" % (
+                "" if len(c3_every) == len(both_paper) else ", at " + ", ".join(c3_every)))
+           if c3_every else ""),
           untested, n_both - len(c3_fail), n_both, 100.0 * (n_both - len(c3_fail)) / max(n_both, 1)))
 
 reg_s, reg_d = region(map_s), region(map_d)   # the bundled problems' 1 cm maps
