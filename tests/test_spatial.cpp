@@ -480,5 +480,14 @@ TEST_CASE("spatial: evaluate checks its arguments at the door") {
   other.arms[0].links.push_back(other.arms[0].links[0]);
   const SpatialModel bigger(other);
   Eigen::VectorXd q2 = Eigen::VectorXd::Zero(bigger.num_joints());
-  CHECK_THROWS_AS(sawopt::evaluate(bigger, data, q2, 0.5), sawopt::ArgumentError);
+  std::string counts = "[";
+  for (int a = 0; a < model.num_arms(); ++a) {
+    counts += (a ? ", " : "") + std::to_string(model.num_joints(a));
+  }
+  counts += "]";
+  std::string bigger_counts = "[" + std::to_string(model.num_joints(0) + 1) + counts.substr(counts.find_first_of(",]"));
+  CHECK_THROWS_WITH_AS(sawopt::evaluate(bigger, data, q2, 0.5),
+                       ("sawopt::evaluate: data was built for a spatial model with joints per arm " +
+                        counts + ", this model has " + bigger_counts).c_str(),
+                       sawopt::ArgumentError);
 }

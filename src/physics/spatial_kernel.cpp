@@ -32,6 +32,7 @@
 #include <cmath>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
@@ -241,9 +242,19 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
     detail::throw_argument(kFunction,
                            "s (blade fraction) must be in [0, 1], got " + detail::format_number(s));
   }
-  if (!data.fits(model)) {
-    detail::throw_argument(kFunction,
-                           "data was built for a spatial model with other joints per arm");
+  if (!data.fits(model)) [[unlikely]] {
+    auto list = [](const std::vector<int>& counts) {
+      std::string text = "[";
+      for (std::size_t a = 0; a < counts.size(); ++a) {
+        text += (a ? ", " : "") + std::to_string(counts[a]);
+      }
+      return text + "]";
+    };
+    std::vector<int> model_counts;
+    for (int a = 0; a < model.num_arms(); ++a) model_counts.push_back(model.num_joints(a));
+    detail::throw_argument(kFunction, "data was built for a spatial model with joints per arm " +
+                                          list(data.joints_per_arm()) + ", this model has " +
+                                          list(model_counts));
   }
 
   const SpatialProblem& p = model.problem();
