@@ -66,6 +66,9 @@ Eigen::Matrix3d axis_rotation(const Eigen::Vector3d& axis, double angle) {
 
 struct SpatialData::Scratch {
   using MatrixX3 = Eigen::Matrix<double, Eigen::Dynamic, 3>;
+  // The mechanism's motions at a generic posture, n - rank(G) (declared first: the buffers
+  // below are sized from it).
+  int free_dim;
   // Per joint (index in q): link frame, joint origin and axis, link com, link inertia in W.
   std::vector<Eigen::Matrix3d> R_W_link, I_W_link;
   Eigen::Matrix3Xd p_W_joint, axis_W, p_W_com;
@@ -87,15 +90,14 @@ struct SpatialData::Scratch {
   std::vector<Eigen::Matrix3d> v_com, omega;
 
   Scratch(int joints, int arms, int rank)
-      : Scratch(joints, arms, std::max(0, joints + 6 - rank), 0) {}
-  Scratch(int joints, int arms, int free, int /*tag*/)
-      : R_W_link(joints), I_W_link(joints), p_W_joint(3, joints), axis_W(3, joints),
+      : free_dim(std::max(0, joints + 6 - rank)), R_W_link(joints), I_W_link(joints), p_W_joint(3, joints), axis_W(3, joints),
         p_W_com(3, joints), R_W_last(arms), p_W_last(3, arms),
         G(6 * arms, joints + 6), M(joints + 6, joints + 6), B(3, joints + 6),
-        ZtM(free, joints + 6), MZ(free, free), ZtBt(free, 3), X(free, 3), X2(free, 3),
-        U3(joints + 6, 3), R3(joints + 6, 3), VtR(joints + 6 - free, 3), Lambda3(6 * arms, 3),
+        ZtM(free_dim, joints + 6), MZ(free_dim, free_dim), ZtBt(free_dim, 3), X(free_dim, 3),
+        X2(free_dim, 3), U3(joints + 6, 3), R3(joints + 6, 3), VtR(joints + 6 - free_dim, 3),
+        Lambda3(6 * arms, 3),
         svd(6 * arms, joints + 6, Eigen::ComputeFullU | Eigen::ComputeFullV),
-        eig(free), qr(3 * joints, 3), v_com(joints), omega(joints) {}
+        eig(free_dim), qr(3 * joints, 3), v_com(joints), omega(joints) {}
 };
 
 SpatialData::SpatialData(const SpatialModel& model)
