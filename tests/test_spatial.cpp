@@ -106,6 +106,13 @@ TEST_CASE("spatial: evaluate agrees with maximal coordinates on random mechanism
     const ref::SpatialMaximalResult r = ref::spatial_maximal(c.problem, c.q, c.s);
     CHECK(e.closure_residual < 1e-12);
     CHECK(model.redundant_constraints() == 0);
+    // The kinematics against the reference's 4 x 4 placements.
+    const ref::SpatialFrames f = ref::spatial_frames(c.problem, c.q);
+    CHECK(close(e.R_WT, f.tool.topLeftCorner<3, 3>(), 1e-12, 1.0));
+    CHECK(close(e.p_WT, f.tool.topRightCorner<3, 1>(), 1e-12, 1.0));
+    for (int i = 0; i < model.num_joints(); ++i) {
+      CHECK(close(e.p_W_joints.col(i), f.joint[i].topRightCorner<3, 1>(), 1e-12, 1.0));
+    }
     // Near a singular posture (an effective mass of a thousand times the mechanism's)
     // the two routes round differently; such draws are counted, not compared.
     double total_mass = c.problem.tool.mass;
