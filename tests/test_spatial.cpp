@@ -257,18 +257,20 @@ TEST_CASE("spatial: planar problems written in space give the planar impulses") 
   SUBCASE("the bundled problems at their bundled postures") {
     const fs::path dir = fs::path(SAWOPT_SOURCE_DIR) / "problems";
     int seen = 0;
-    for (const char* name : {"paper-single-arm", "paper-dual-arm", "single-arm-chip",
-                             "dual-robot-saw", "triple-arm"}) {
+    for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
+      const fs::path file = entry.path();
+      if (file.extension() != ".json" || file.filename() == "schema.json") continue;
+      const std::string name = file.stem().string();
       CAPTURE(name);
-      const sawopt::Problem planar = sawopt::load_problem(dir / (std::string(name) + ".json"));
+      const sawopt::Problem planar = sawopt::load_problem(file);
       const sawopt::Posture posture =
-          sawopt::load_posture(dir / "postures" / (std::string(name) + ".json"), planar);
+          sawopt::load_posture(dir / "postures" / (name + ".json"), planar);
       const int redundant = compare(planar, posture.q, posture.blade, planar.arms.size() > 1);
       // In space each extra arm's weld repeats the plane's three out-of-plane rows.
       CHECK(redundant == 3 * (static_cast<int>(planar.arms.size()) - 1));
       ++seen;
     }
-    CHECK(seen == 5);
+    CHECK(seen >= 5);
   }
   SUBCASE("random planar problems") {
     std::mt19937_64 rng(314);
