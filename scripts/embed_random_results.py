@@ -5,8 +5,8 @@
 
 docs/benchmarks-random.md (written by scripts/bench-random.sh) holds the whole run; this puts
 its header line (date, commit, machine) and its "## Result" section (the verdicts and the
-table) under the "## Random problems" heading of docs/benchmarks.md, which
-scripts/reproduce.sh writes, between the markers below, replacing what was there. Both
+table) at the end of the "## Random problems" section of docs/benchmarks.md, which
+scripts/reproduce.sh writes, between the markers below (replacing the block if it is there). Both
 scripts call it after writing their file, so either order leaves docs/benchmarks.md with
 the latest run's table. Without docs/benchmarks-random.md it leaves the section as it is.
 """
@@ -28,9 +28,8 @@ if not result:
     sys.exit("embed_random_results.py: docs/benchmarks-random.md has no '## Result' section")
 block = "\n".join([
     BEGIN,
-    "From [benchmarks-random.md](benchmarks-random.md) (the whole output and the method), "
-    "written by `bash scripts/bench-random.sh` (about 15 minutes on 2 cores; not run by "
-    "scripts/reproduce.sh). " + (measured.group(0) if measured else ""),
+    "From [benchmarks-random.md](benchmarks-random.md) (the method and the whole output). " +
+    (measured.group(0) if measured else ""),
     "",
     result.group(1).strip(),
     END,
@@ -43,7 +42,7 @@ else:
     m = re.search(r"^## Random problems\n(.*?)(?=^## |\Z)", doc, re.M | re.S)
     if not m:
         sys.exit("embed_random_results.py: docs/benchmarks.md has no '## Random problems' section")
-    doc = doc[:m.start(1)] + "\n" + block + "\n\n" + doc[m.end(1):]
+    doc = doc[:m.end(1)].rstrip("\n") + "\n\n" + block + "\n\n" + doc[m.end(1):]
 with open(bench_md, "w") as f:
     f.write(doc)
 print("embed_random_results.py: docs/benchmarks.md has the random-problem results", file=sys.stderr)

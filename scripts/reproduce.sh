@@ -270,7 +270,8 @@ body = "\n\n".join([
         "\"best known\" is the non-dominated union of every front in the run."),
     "## Random problems\n\n[benchmarks-random.md](benchmarks-random.md), written by "
     "`bash scripts/bench-random.sh` (about 15 minutes, not run by this script): `sawopt::solve` "
-    "on seeded random problems against a long independent reference, PASS/FAIL per problem.",
+    "on seeded random problems against a long independent reference, PASS/FAIL per problem; "
+    "its table follows (scripts/embed_random_results.py).",
     "## Figures\n\nThe map is the dual arm's map above.\n\n```sh\n%s > pareto-dual.json\n"
     "build/sawopt plot posture problems/paper-dual-arm.json --posture problems/postures/paper-dual-arm.json -o docs/paper-dual-arm-posture.svg\n"
     "build/sawopt plot pareto pareto-dual.json --problem problems/paper-dual-arm.json -o docs/paper-dual-arm-pareto.svg\n"
@@ -293,3 +294,4 @@ print("reproduce.sh: wrote docs/benchmarks.md, docs/reproduction.md, the README 
       "docs/paper-*.svg",
       file=sys.stderr)
 PY
+python3 scripts/embed_random_results.py
