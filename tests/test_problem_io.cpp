@@ -644,14 +644,16 @@ TEST_CASE("problem: arm structure and names") {
 TEST_CASE("problem: format, version and solver settings") {
   CHECK(report(with(base(), "/format", "sawopt.posture")) ==
         "p.json: /format: must be \"sawopt.problem\", got \"sawopt.posture\"");
-  CHECK(report(with(base(), "/version", 2)) == "p.json: /version: must be the integer 1, got 2");
+  CHECK(report(with(base(), "/version", 2)) ==
+        "p.json: /version: version 2 (spatial) problems are read by load_spatial_problem");
+  CHECK(report(with(base(), "/version", 3)) == "p.json: /version: must be the integer 1, got 3");
   CHECK(report(with(base(), "/version", "1")) ==
         "p.json: /version: must be the integer 1, got \"1\"");
   CHECK(report(with(base(), "/version", 1.0)) ==
         "p.json: /version: must be the integer 1, got 1.0");
   // another kind of document is not checked further against the problem rules
   CHECK(report(with(with(base(), "/version", 2), "/task/speed", -1)) ==
-        "p.json: /version: must be the integer 1, got 2");
+        "p.json: /version: version 2 (spatial) problems are read by load_spatial_problem");
 
   CHECK(report(with(base(), "/solver/seed", -1)) == "p.json: /solver/seed: must be >= 0, got -1");
   CHECK(report(with(base(), "/solver/seed", 1.5)) ==

@@ -212,7 +212,10 @@ class Reader {
       }
     }
     if (const json* v = field(doc, "", "version", true)) {
-      if (!(v->is_number_integer() && *v == 1)) {
+      if (v->is_number_integer() && *v == 2) {
+        report("/version", "version 2 (spatial) problems are read by load_spatial_problem");
+        foreign = true;
+      } else if (!(v->is_number_integer() && *v == 1)) {
         report("/version", "must be the integer 1, got " + show(*v));
         foreign = true;
       }

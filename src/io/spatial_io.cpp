@@ -1,0 +1,496 @@
+// Reading and writing spatial (version 2) problem documents (docs/format.md, Spatial
+// problems (version 2)). As the version-1 reader (problem_io.cpp): the document's shape is
+// checked while the SpatialProblem is built, in one pass, and the semantic rules are
+// validate_spatial_problem(const SpatialProblem&)'s, applied to what was built, except under
+// a value whose shape is wrong (no cascades). The writer, to_json, is at the end.
+
+#include "sawopt/spatial_io.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <initializer_list>
+#include <map>
+#include <set>
+#include <string>
+#include <utility>
+
+#include <nlohmann/json.hpp>
+
+#include "io/json_detail.hpp"
+#include "sawopt/problem_io.hpp"
+
+namespace sawopt {
+
+using nlohmann::json;
+
+namespace {
+
+using detail::pointer_token;
+using detail::show;
+
+std::string child(const std::string& ptr, std::string_view key) {
+  return ptr + "/" + pointer_token(key);
+}
+std::string child(const std::string& ptr, std::size_t index) {
+  return ptr + "/" + std::to_string(index);
+}
+std::string parent(const std::string& ptr) { return ptr.substr(0, ptr.rfind('/')); }
+
+class SpatialReader {
+ public:
+  explicit SpatialReader(std::string_view source) : source_(source) {}
+
+  SpatialProblem problem;
+
+  std::vector<Diagnostic> read(const json& doc) {
+    problem.source = source_;
+    document(doc);
+    if (semantics_) {
+      for (Diagnostic& d : validate_spatial_problem(problem)) {
+        if (unreliable(d.pointer)) continue;
+        // A rule about a value the document leaves out (a defaulted name, the joints of a
+        // URDF arm) is reported at the object that leaves it out.
+        while (!order_.count(d.pointer)) d.pointer = parent(d.pointer);
+        d.file = source_;
+        const long at = order_.at(d.pointer);
+        found_.push_back({at, std::move(d)});
+      }
+    }
+    std::stable_sort(found_.begin(), found_.end(),
+                     [](const Found& a, const Found& b) { return a.order < b.order; });
+    std::vector<Diagnostic> out;
+    out.reserve(found_.size());
+    for (Found& f : found_) out.push_back(std::move(f.diagnostic));
+    return out;
+  }
+
+ private:
+  struct Found {
+    long order;
+    Diagnostic diagnostic;
+  };
+  std::string source_;
+  std::vector<Found> found_;
+  std::map<std::string, long> order_;  // pointer -> when it was read
+  std::set<std::string> unreliable_;   // pointers whose value in `problem` is not the document's
+  long next_ = 0;
+  bool semantics_ = true;
+
+  void visit(const std::string& ptr) { order_.emplace(ptr, next_++); }
+  void report(std::string pointer, std::string message) {
+    found_.push_back({next_++, {source_, std::move(pointer), std::move(message)}});
+  }
+  void wrong(const std::string& ptr, std::string message) {
+    unreliable_.insert(ptr);
+    report(ptr, std::move(message));
+  }
+  bool unreliable(std::string ptr) const {
+    for (;;) {
+      if (unreliable_.count(ptr)) return true;
+      if (ptr.empty()) return false;
+      ptr = parent(ptr);
+    }
+  }
+
+  bool object(const json& v, const std::string& ptr) {
+    visit(ptr);
+    if (v.is_object()) return true;
+    wrong(ptr, "must be an object, got " + show(v));
+    return false;
+  }
+
+  const json* field(const json& obj, const std::string& ptr, const char* key, bool required) {
+    const auto it = obj.find(key);
+    if (it != obj.end()) return &*it;
+    if (required) {
+      unreliable_.insert(child(ptr, key));
+      report(ptr, std::string("missing required key \"") + key + "\"");
+    }
+    return nullptr;
+  }
+
+  void unknown_keys(const json& obj, const std::string& ptr,
+                    std::initializer_list<std::string_view> known) {
+    for (auto it = obj.begin(); it != obj.end(); ++it) {
+      if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
+        report(child(ptr, it.key()), "unknown key");
+      }
+    }
+  }
+
+  bool number(const json& v, const std::string& ptr, double& out) {
+    visit(ptr);
+    if (auto problem_of = detail::number_problem(v)) {
+      wrong(ptr, std::move(*problem_of));
+      return false;
+    }
+    out = v.get<double>();
+    return true;
+  }
+
+  void string(const json& v, const std::string& ptr, std::string& out) {
+    visit(ptr);
+    if (!v.is_string()) {
+      wrong(ptr, "must be a string, got " + show(v));
+      out.clear();
+      return;
+    }
+    out = v.get<std::string>();
+  }
+
+  /// An array of `n` numbers into out[0..n).
+  bool numbers(const json& v, const std::string& ptr, double* out, std::size_t n) {
+    visit(ptr);
+    const bool shape = v.is_array() && v.size() == n &&
+                       std::all_of(v.begin(), v.end(), [](const json& x) { return x.is_number(); });
+    if (!shape) {
+      wrong(ptr, "must be an array of " + std::to_string(n) + " numbers, got " + show(v));
+      return false;
+    }
+    bool good = true;
+    for (std::size_t i = 0; i < n; ++i) good = number(v[i], child(ptr, i), out[i]) && good;
+    if (!good) unreliable_.insert(ptr);
+    return good;
+  }
+
+  bool vec3(const json& v, const std::string& ptr, Eigen::Vector3d& out) {
+    double x[3] = {out.x(), out.y(), out.z()};
+    if (!numbers(v, ptr, x, 3)) return false;
+    out = Eigen::Vector3d(x[0], x[1], x[2]);
+    return true;
+  }
+
+  void interval(const json& v, const std::string& ptr, Interval& out) {
+    double x[2] = {out.lo, out.hi};
+    if (numbers(v, ptr, x, 2)) out = {x[0], x[1]};
+  }
+
+  void inertia(const json& v, const std::string& ptr, RotationalInertia& out) {
+    double x[6] = {};
+    if (numbers(v, ptr, x, 6)) out = {x[0], x[1], x[2], x[3], x[4], x[5]};
+  }
+
+  void pose(const json& v, const std::string& ptr, Pose& out) {
+    if (!object(v, ptr)) return;
+    if (const json* x = field(v, ptr, "xyz", true)) vec3(*x, child(ptr, "xyz"), out.xyz);
+    if (const json* r = field(v, ptr, "rpy", false)) vec3(*r, child(ptr, "rpy"), out.rpy);
+    unknown_keys(v, ptr, {"xyz", "rpy"});
+  }
+
+  std::optional<double> optional_number(const json& obj, const std::string& ptr, const char* key) {
+    if (const json* x = field(obj, ptr, key, false)) {
+      double value = 0;
+      if (number(*x, child(ptr, key), value)) return value;
+      return 0.0;  // unreliable: never judged
+    }
+    return std::nullopt;
+  }
+
+  // ---- the document ----
+
+  void document(const json& doc) {
+    if (!object(doc, "")) {
+      semantics_ = false;
+      return;
+    }
+    bool foreign = false;
+    if (const json* f = field(doc, "", "format", true)) {
+      if (!(f->is_string() && *f == "sawopt.problem")) {
+        report("/format", "must be \"sawopt.problem\", got " + show(*f));
+        foreign = true;
+      }
+    }
+    if (const json* v = field(doc, "", "version", true)) {
+      if (!(v->is_number_integer() && *v == 2)) {
+        report("/version", v->is_number_integer() && *v == 1
+                               ? "version 1 (planar) problems are read by load_problem"
+                               : "must be the integer 2, got " + show(*v));
+        foreign = true;
+      }
+    }
+    if (foreign) {
+      semantics_ = false;
+      return;
+    }
+    if (const json* v = field(doc, "", "name", true)) string(*v, "/name", problem.name);
+    if (const json* v = field(doc, "", "description", false))
+      string(*v, "/description", problem.description);
+    if (const json* v = field(doc, "", "arms", true)) arms(*v, "/arms");
+    if (const json* v = field(doc, "", "tool", true)) tool(*v, "/tool");
+    if (const json* v = field(doc, "", "task", true)) task(*v, "/task");
+    unknown_keys(doc, "", {"format", "version", "name", "description", "arms", "tool", "task"});
+  }
+
+  void arms(const json& v, const std::string& ptr) {
+    visit(ptr);
+    if (!v.is_array()) {
+      wrong(ptr, "must be an array, got " + show(v));
+      return;
+    }
+    for (std::size_t i = 0; i < v.size(); ++i) problem.arms.push_back(arm(v[i], child(ptr, i)));
+  }
+
+  SpatialArm arm(const json& v, const std::string& ptr) {
+    SpatialArm a;
+    if (!object(v, ptr)) return a;
+    if (const json* n = field(v, ptr, "name", true)) string(*n, child(ptr, "name"), a.name);
+    if (const json* b = field(v, ptr, "base", true)) pose(*b, child(ptr, "base"), a.base);
+    if (const json* u = field(v, ptr, "urdf", false)) {
+      urdf(*u, child(ptr, "urdf"));
+      unreliable_.insert(child(ptr, "joints"));  // not built: nothing to judge there
+      unreliable_.insert(child(ptr, "links"));
+      for (const char* inline_key : {"joints", "links"}) {
+        if (v.contains(inline_key)) {
+          report(child(ptr, inline_key), "must not be given with \"urdf\"");
+        }
+      }
+    } else {
+      if (const json* links = field(v, ptr, "links", true)) {
+        const std::string lp = child(ptr, "links");
+        visit(lp);
+        if (!links->is_array()) {
+          wrong(lp, "must be an array, got " + show(*links));
+        } else {
+          for (std::size_t k = 0; k < links->size(); ++k)
+            a.links.push_back(link((*links)[k], child(lp, k), k));
+        }
+      }
+      if (const json* joints = field(v, ptr, "joints", true)) {
+        const std::string jp = child(ptr, "joints");
+        visit(jp);
+        if (!joints->is_array()) {
+          wrong(jp, "must be an array, got " + show(*joints));
+        } else {
+          for (std::size_t k = 0; k < joints->size(); ++k)
+            a.joints.push_back(joint((*joints)[k], child(jp, k), k));
+        }
+      }
+    }
+    if (const json* g = field(v, ptr, "grasp", true)) pose(*g, child(ptr, "grasp"), a.grasp);
+    unknown_keys(v, ptr, {"name", "base", "urdf", "links", "joints", "grasp"});
+    return a;
+  }
+
+  // The "urdf" object is read in full, so that its own mistakes are reported; the URDF
+  // reader that builds the chain from it plugs in here, at the end of this function.
+  void urdf(const json& v, const std::string& ptr) {
+    UrdfArmSource u;
+    if (!object(v, ptr)) return;
+    if (const json* f = field(v, ptr, "file", true)) string(*f, child(ptr, "file"), u.file);
+    if (const json* b = field(v, ptr, "base_link", true))
+      string(*b, child(ptr, "base_link"), u.base_link);
+    if (const json* t = field(v, ptr, "tip_link", true))
+      string(*t, child(ptr, "tip_link"), u.tip_link);
+    if (const json* j = field(v, ptr, "joints", false)) {
+      const std::string jp = child(ptr, "joints");
+      if (object(*j, jp)) {
+        for (auto it = j->begin(); it != j->end(); ++it) {
+          const std::string op = child(jp, it.key());
+          UrdfArmSource::JointOverride o;
+          if (!object(*it, op)) continue;
+          if (const json* l = field(*it, op, "limits", false)) {
+            Interval limits;
+            interval(*l, child(op, "limits"), limits);
+            o.limits = limits;
+          }
+          o.max_rate = optional_number(*it, op, "max_rate");
+          o.armature = optional_number(*it, op, "armature");
+          unknown_keys(*it, op, {"limits", "max_rate", "armature"});
+          u.joints.emplace(it.key(), o);
+        }
+      }
+    }
+    unknown_keys(v, ptr, {"file", "base_link", "tip_link", "joints"});
+    u.path = std::filesystem::path(source_).parent_path() / u.file;
+    // The arm cannot be built without a URDF reader: refused at the "urdf" object, and the
+    // arm's inline fields are not judged.
+    wrong(ptr, "URDF arms are not supported by this build of sawopt; write the arm's joints "
+               "and links inline");
+  }
+
+  SpatialLink link(const json& v, const std::string& ptr, std::size_t index) {
+    SpatialLink l;
+    l.name = std::to_string(index);
+    if (!object(v, ptr)) return l;
+    if (const json* n = field(v, ptr, "name", false)) string(*n, child(ptr, "name"), l.name);
+    if (const json* x = field(v, ptr, "mass", true)) number(*x, child(ptr, "mass"), l.mass);
+    if (const json* c = field(v, ptr, "com", true)) vec3(*c, child(ptr, "com"), l.p_Lcom);
+    if (const json* i = field(v, ptr, "inertia", true))
+      inertia(*i, child(ptr, "inertia"), l.inertia);
+    unknown_keys(v, ptr, {"name", "mass", "com", "inertia"});
+    return l;
+  }
+
+  SpatialJoint joint(const json& v, const std::string& ptr, std::size_t index) {
+    SpatialJoint j;
+    j.name = std::to_string(index);
+    if (!object(v, ptr)) return j;
+    if (const json* n = field(v, ptr, "name", false)) string(*n, child(ptr, "name"), j.name);
+    if (const json* o = field(v, ptr, "origin", true)) pose(*o, child(ptr, "origin"), j.origin);
+    if (const json* a = field(v, ptr, "axis", true)) vec3(*a, child(ptr, "axis"), j.axis);
+    if (const json* l = field(v, ptr, "limits", true)) interval(*l, child(ptr, "limits"), j.limits);
+    j.max_rate = optional_number(v, ptr, "max_rate");
+    if (auto armature = optional_number(v, ptr, "armature")) j.armature = *armature;
+    unknown_keys(v, ptr, {"name", "origin", "axis", "limits", "max_rate", "armature"});
+    return j;
+  }
+
+  void tool(const json& v, const std::string& ptr) {
+    SpatialTool& t = problem.tool;
+    t.name = "tool";
+    if (!object(v, ptr)) return;
+    if (const json* n = field(v, ptr, "name", false)) string(*n, child(ptr, "name"), t.name);
+    if (const json* x = field(v, ptr, "mass", true)) number(*x, child(ptr, "mass"), t.mass);
+    if (const json* c = field(v, ptr, "com", true)) vec3(*c, child(ptr, "com"), t.p_Tcom);
+    if (const json* i = field(v, ptr, "inertia", true))
+      inertia(*i, child(ptr, "inertia"), t.inertia);
+    if (const json* b = field(v, ptr, "blade", true)) {
+      const std::string bp = child(ptr, "blade");
+      if (object(*b, bp)) {
+        bool from = false, to = false;
+        if (const json* p = field(*b, bp, "from", true))
+          from = vec3(*p, child(bp, "from"), t.p_T_blade_from);
+        if (const json* p = field(*b, bp, "to", true))
+          to = vec3(*p, child(bp, "to"), t.p_T_blade_to);
+        if (!from || !to) unreliable_.insert(bp);
+        unknown_keys(*b, bp, {"from", "to"});
+      }
+    }
+    unknown_keys(v, ptr, {"name", "mass", "com", "inertia", "blade"});
+  }
+
+  void task(const json& v, const std::string& ptr) {
+    SpatialTask& k = problem.task;
+    if (!object(v, ptr)) return;
+    if (const json* d = field(v, ptr, "direction", true))
+      vec3(*d, child(ptr, "direction"), k.n_W);
+    if (const json* x = field(v, ptr, "speed", true)) number(*x, child(ptr, "speed"), k.speed);
+    if (const json* x = field(v, ptr, "restitution", false))
+      number(*x, child(ptr, "restitution"), k.restitution);
+    if (const json* c = field(v, ptr, "chip", false); c && !c->is_null()) {
+      const std::string cp = child(ptr, "chip");
+      visit(cp);
+      if (!c->is_object()) {
+        wrong(cp, "must be null or an object, got " + show(*c));
+      } else {
+        SpatialChip chip;
+        if (const json* x = field(*c, cp, "inertia", true))
+          number(*x, child(cp, "inertia"), chip.inertia);
+        if (const json* x = field(*c, cp, "axis", true)) vec3(*x, child(cp, "axis"), chip.axis_W);
+        if (const json* x = field(*c, cp, "lever", true)) vec3(*x, child(cp, "lever"), chip.r_W);
+        unknown_keys(*c, cp, {"inertia", "axis", "lever"});
+        k.chip = chip;
+      }
+    }
+    unknown_keys(v, ptr, {"direction", "speed", "restitution", "chip"});
+  }
+};
+
+json vec3_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json pose_json(const Pose& p) { return {{"xyz", vec3_json(p.xyz)}, {"rpy", vec3_json(p.rpy)}}; }
+json inertia_json(const RotationalInertia& i) {
+  return json::array({i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz});
+}
+
+}  // namespace
+
+// ---- public -----------------------------------------------------------------------------
+
+std::optional<long> problem_document_version(const nlohmann::json& doc) {
+  if (!doc.is_object()) return std::nullopt;
+  const auto v = doc.find("version");
+  if (v == doc.end() || !v->is_number_integer()) return std::nullopt;
+  if (v->is_number_unsigned() && v->get<std::uint64_t>() > 1000000u) return std::nullopt;
+  const std::int64_t value = v->get<std::int64_t>();
+  if (value < -1000000 || value > 1000000) return std::nullopt;
+  return static_cast<long>(value);
+}
+
+std::vector<Diagnostic> validate_spatial_problem(const nlohmann::json& doc,
+                                                 std::string_view source) {
+  SpatialReader reader(source);
+  return reader.read(doc);
+}
+
+SpatialProblem parse_spatial_problem(const nlohmann::json& doc, std::string_view source) {
+  SpatialReader reader(source);
+  std::vector<Diagnostic> diagnostics = reader.read(doc);
+  if (!diagnostics.empty()) throw InputError(std::move(diagnostics));
+  return std::move(reader.problem);
+}
+
+SpatialProblem load_spatial_problem(const std::filesystem::path& file) {
+  return parse_spatial_problem(read_json_file(file), file.string());
+}
+
+nlohmann::json to_json(const SpatialProblem& problem) {
+  json arms = json::array();
+  for (const SpatialArm& a : problem.arms) {
+    json joints = json::array();
+    for (const SpatialJoint& j : a.joints) {
+      json joint = {{"name", j.name},
+                    {"origin", pose_json(j.origin)},
+                    {"axis", vec3_json(j.axis)},
+                    {"limits", json::array({j.limits.lo, j.limits.hi})}};
+      if (j.max_rate) joint["max_rate"] = *j.max_rate;
+      if (j.armature != 0) joint["armature"] = j.armature;
+      joints.push_back(std::move(joint));
+    }
+    json links = json::array();
+    for (const SpatialLink& l : a.links) {
+      links.push_back({{"name", l.name},
+                       {"mass", l.mass},
+                       {"com", vec3_json(l.p_Lcom)},
+                       {"inertia", inertia_json(l.inertia)}});
+    }
+    arms.push_back({{"name", a.name},
+                    {"base", pose_json(a.base)},
+                    {"joints", std::move(joints)},
+                    {"links", std::move(links)},
+                    {"grasp", pose_json(a.grasp)}});
+  }
+  const SpatialTool& t = problem.tool;
+  json tool = {{"name", t.name},
+               {"mass", t.mass},
+               {"com", vec3_json(t.p_Tcom)},
+               {"inertia", inertia_json(t.inertia)},
+               {"blade", {{"from", vec3_json(t.p_T_blade_from)}, {"to", vec3_json(t.p_T_blade_to)}}}};
+  const SpatialTask& k = problem.task;
+  json task = {{"direction", vec3_json(k.n_W)},
+               {"speed", k.speed},
+               {"restitution", k.restitution}};
+  task["chip"] = k.chip ? json{{"inertia", k.chip->inertia},
+                               {"axis", vec3_json(k.chip->axis_W)},
+                               {"lever", vec3_json(k.chip->r_W)}}
+                        : json(nullptr);
+  json doc = json::object();
+  doc["format"] = "sawopt.problem";
+  doc["version"] = 2;
+  doc["name"] = problem.name;
+  doc["description"] = problem.description;
+  doc["arms"] = std::move(arms);
+  doc["tool"] = std::move(tool);
+  doc["task"] = std::move(task);
+  return doc;
+}
+
+Posture parse_spatial_posture(const nlohmann::json& doc, const SpatialProblem& problem,
+                              std::string_view source) {
+  // A posture names arms and counts their angles only: a planar stand-in with the same arm
+  // names and joint counts reads it with parse_posture's rules and wording.
+  Problem shape;
+  for (const SpatialArm& a : problem.arms) {
+    ArmSpec arm;
+    arm.name = a.name;
+    arm.joints.resize(a.joints.size());
+    shape.arms.push_back(std::move(arm));
+  }
+  return parse_posture(doc, shape, source);
+}
+
+Posture load_spatial_posture(const std::filesystem::path& file, const SpatialProblem& problem) {
+  return parse_spatial_posture(read_json_file(file), problem, file.string());
+}
+
+}  // namespace sawopt
