@@ -10,6 +10,7 @@ packages=(
   # (the unversioned .so links) nothing above pulls in under --no-install-recommends.
   liblapack-dev libblas-dev libgfortran-12-dev
   libcli11-dev                              # command line (see README: dependencies)
+  liburdfdom-dev                            # URDF arms: the parser ROS uses (README: dependencies)
 )
 # Extra packages for optional parts, asked for by name: scripts/setup.sh --with fuzz
 for extra in "$@"; do

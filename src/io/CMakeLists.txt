@@ -5,5 +5,9 @@ add_library(sawopt_io ${SAWOPT_IO_SOURCES})
 add_library(sawopt::io ALIAS sawopt_io)
 target_include_directories(sawopt_io PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(sawopt_io PUBLIC sawopt_optimize nlohmann_json::nlohmann_json)
+# URDF arms (urdf_arm.cpp): urdfdom, the parser ROS uses. Its CMake config exports the
+# imported target urdfdom::urdfdom_model (which brings urdfdom_headers and console_bridge).
+find_package(urdfdom REQUIRED CONFIG)
+target_link_libraries(sawopt_io PRIVATE urdfdom::urdfdom_model)
 target_compile_options(sawopt_io PRIVATE ${SAWOPT_WARNINGS})
 set_target_properties(sawopt_io PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME io)
