@@ -4,11 +4,13 @@
 // writes. Every number in it is finite.
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "sawopt/error.hpp"
 #include "sawopt/spatial.hpp"
 
 namespace sawopt {
@@ -18,6 +20,12 @@ namespace sawopt {
 /// unless q has model.num_joints() entries.
 std::vector<std::string> spatial_violations(const SpatialModel& model,
                                             const Eigen::Ref<const Eigen::VectorXd>& q);
+
+/// Why a posture evaluated into `evaluation` (status not_closed) does not close, at /joints
+/// of the posture file `source`: `q.json: /joints: posture does not close: the arms miss the
+/// tool pose arm 0 sets by 3.2e-03 (tolerance 1e-06)` (the largest residual, m or rad).
+std::vector<Diagnostic> spatial_closure_diagnostics(const SpatialEvaluation& evaluation,
+                                                    std::string_view source);
 
 /// The `evaluate` document for posture (q, s), already evaluated into `evaluation`. Throws
 /// sawopt::ArgumentError when evaluation.status is not ok, when q does not have

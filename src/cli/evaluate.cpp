@@ -14,6 +14,9 @@
 #include "sawopt/posture.hpp"
 #include "sawopt/problem_io.hpp"
 #include "sawopt/report.hpp"
+#include "sawopt/spatial.hpp"
+#include "sawopt/spatial_io.hpp"
+#include "sawopt/spatial_report.hpp"
 
 namespace sawopt::cli {
 namespace {
@@ -26,8 +29,38 @@ struct EvaluateOptions {
 };
 
 
+// A version-2 (spatial) problem: the same checks and exit codes as the planar path.
+void run_spatial_evaluate(const EvaluateOptions& o, const nlohmann::json& doc) {
+  if (o.geometry > 0) {
+    throw Exit(kBadInput, "sawopt: evaluate: --geometry draws planar impulse geometries; " +
+                              o.problem + " is a version 2 (spatial) problem");
+  }
+  SpatialProblem problem = parse_spatial_problem(doc, o.problem);
+  const Posture posture = load_spatial_posture(o.posture, problem);
+  const SpatialModel model(std::move(problem));
+  SpatialData data(model);
+  const SpatialEvaluation& ev = evaluate(model, data, posture.q, posture.blade);
+  switch (ev.status) {
+    case EvalStatus::ok:
+      break;
+    case EvalStatus::not_closed:
+      throw InputError(spatial_closure_diagnostics(ev, o.posture));
+    case EvalStatus::singular:
+      throw Exit(kNoFeasiblePosture,
+                 "sawopt: singular posture: " + o.posture +
+                     ": the welds lose rank or the effective mass along the cutting "
+                     "direction is unbounded, so the measures are not finite");
+  }
+  emit_json(to_json(model, ev, posture.q, posture.blade), o.output);
+}
+
 void run_evaluate(const EvaluateOptions& o) {
-  Problem problem = load_problem(o.problem);
+  const nlohmann::json doc = read_json_file(o.problem);
+  if (problem_document_version(doc) == 2) {
+    run_spatial_evaluate(o, doc);
+    return;
+  }
+  Problem problem = parse_problem(doc, o.problem);
   const Posture posture = load_posture(o.posture, problem);
   const Model model(std::move(problem));
   Data data(model);

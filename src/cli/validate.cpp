@@ -21,6 +21,9 @@
 #include "sawopt/posture.hpp"
 #include "sawopt/problem_io.hpp"
 #include "sawopt/report.hpp"
+#include "sawopt/spatial.hpp"
+#include "sawopt/spatial_io.hpp"
+#include "sawopt/spatial_report.hpp"
 
 namespace sawopt::cli {
 namespace {
@@ -117,8 +120,57 @@ std::vector<Diagnostic> posture_problems(const Model& model, const Posture& post
   return out;
 }
 
+// A version-2 (spatial) problem: the problem's rules, then with a posture: it reads, closes,
+// keeps every joint within its limits and is not singular. (Spatial problems have no
+// workspace, tool-angle or stroke bounds.)
+void run_spatial_validate(const ValidateOptions& o, const nlohmann::json& doc) {
+  std::vector<Diagnostic> problems = validate_spatial_problem(doc, o.problem);
+  if (!problems.empty()) throw InputError(std::move(problems));
+  SpatialProblem problem = parse_spatial_problem(doc, o.problem);
+  const std::string summary = count(problem.arms.size(), "arm") + ", " +
+                              count(static_cast<std::size_t>(problem.num_joints()), "joint") +
+                              ", spatial";
+  if (o.posture.empty()) {
+    std::cout << o.problem << ": valid (" << summary << ")" << std::endl;
+    return;
+  }
+  const Posture posture = load_spatial_posture(o.posture, problem);
+  const SpatialModel model(std::move(problem));
+  SpatialData data(model);
+  const SpatialEvaluation& ev = evaluate(model, data, posture.q, posture.blade);
+  if (ev.status == EvalStatus::not_closed) {
+    throw InputError(spatial_closure_diagnostics(ev, o.posture));
+  }
+  std::vector<Diagnostic> bad;
+  for (int arm = 0; arm < model.num_arms(); ++arm) {
+    const SpatialArm& spec = model.problem().arms[arm];
+    for (std::size_t k = 0; k < spec.joints.size(); ++k) {
+      const double q = posture.q[model.joint_offset(arm) + static_cast<int>(k)];
+      const Interval& limits = spec.joints[k].limits;
+      if (q < limits.lo - kBoundTolerance || q > limits.hi + kBoundTolerance) {
+        bad.push_back({o.posture,
+                       "/joints/" + json_pointer_token(spec.name) + "/" + std::to_string(k),
+                       "joint " + quoted(spec.name + "/" + spec.joints[k].name) +
+                           " is outside its limits [" + number(limits.lo) + ", " +
+                           number(limits.hi) + "], got " + number(q)});
+      }
+    }
+  }
+  if (ev.status == EvalStatus::singular) {
+    bad.push_back({o.posture, "", "singular posture: the welds lose rank or the effective "
+                                  "mass along the cutting direction is unbounded"});
+  }
+  if (!bad.empty()) throw InputError(std::move(bad));
+  std::cout << o.problem << ": valid (" << summary << ")\n"
+            << o.posture << ": a feasible posture that closes" << std::endl;
+}
+
 void run_validate(const ValidateOptions& o) {
   const nlohmann::json doc = read_json_file(o.problem);
+  if (problem_document_version(doc) == 2) {
+    run_spatial_validate(o, doc);
+    return;
+  }
   std::vector<Diagnostic> problems = validate_problem(doc, o.problem);
   if (!problems.empty()) throw InputError(std::move(problems));
   Problem problem = parse_problem(doc, o.problem);

@@ -3,6 +3,7 @@
 
 #include "sawopt/spatial_report.hpp"
 
+#include <cstdio>
 #include <string>
 
 #include "physics/check.hpp"
@@ -41,6 +42,15 @@ std::vector<std::string> spatial_violations(const SpatialModel& model,
     }
   }
   return out;
+}
+
+std::vector<Diagnostic> spatial_closure_diagnostics(const SpatialEvaluation& evaluation,
+                                                    std::string_view source) {
+  char residual[32];
+  std::snprintf(residual, sizeof residual, "%.1e", evaluation.closure_residual);
+  return {{std::string(source), "/joints",
+           std::string("posture does not close: the arms miss the tool pose arm 0 sets by ") +
+               residual + " (tolerance 1e-06)"}};
 }
 
 json to_json(const SpatialModel& model, const SpatialEvaluation& ev,
