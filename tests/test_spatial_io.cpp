@@ -275,3 +275,62 @@ TEST_CASE("spatial_io: postures are read against the spatial problem's arms") {
                                     p, "q.json"),
       "q.json: /joints/right: must have 2 angles, got 1", sawopt::InputError);
 }
+
+TEST_CASE("spatial_io: an arm given as a URDF chain is load_urdf_arm's, with the file's overrides") {
+  const fs::path problem_file = kSource / "problems" / "ur.json";  // only its folder is used
+  json doc = base_document();
+  doc["arms"][0] = json::parse(R"({
+    "name": "ur", "base": {"xyz": [0.1, 0, 0.2], "rpy": [0, 0, 0.3]},
+    "urdf": {"file": "urdf/ur5e.urdf", "base_link": "base_link", "tip_link": "tool0",
+             "joints": {"elbow_joint": {"limits": [-1, 1.5], "max_rate": 2, "armature": 0.05}}},
+    "grasp": {"xyz": [-0.05, 0, 0], "rpy": [0, 1.5707963267948966, 0]}})");
+  const SpatialProblem p = sawopt::parse_spatial_problem(doc, problem_file.string());
+  sawopt::UrdfJointOverride elbow;
+  elbow.limits = sawopt::Interval{-1, 1.5};
+  elbow.max_rate = 2;
+  elbow.armature = 0.05;
+  sawopt::Pose grasp;
+  grasp.xyz = {-0.05, 0, 0};
+  grasp.rpy = {0, 1.5707963267948966, 0};
+  const sawopt::SpatialArm direct =
+      sawopt::load_urdf_arm(kSource / "problems" / "urdf" / "ur5e.urdf", "base_link", "tool0",
+                            {{"elbow_joint", elbow}}, grasp);
+  REQUIRE(p.arms.size() == 1);
+  const sawopt::SpatialArm& a = p.arms[0];
+  CHECK(a.name == "ur");
+  CHECK(a.base.xyz == Eigen::Vector3d(0.1, 0, 0.2));
+  CHECK(a.base.rpy == Eigen::Vector3d(0, 0, 0.3));
+  check_same_pose(a.grasp, direct.grasp);
+  REQUIRE(a.joints.size() == direct.joints.size());
+  REQUIRE(a.joints.size() == 6u);
+  for (std::size_t k = 0; k < a.joints.size(); ++k) {
+    CAPTURE(k);
+    CHECK(a.joints[k].name == direct.joints[k].name);
+    check_same_pose(a.joints[k].origin, direct.joints[k].origin);
+    CHECK(a.joints[k].axis == direct.joints[k].axis);
+    CHECK(a.joints[k].max_rate == direct.joints[k].max_rate);
+    CHECK(a.links[k].mass == direct.links[k].mass);
+    check_same_inertia(a.links[k].inertia, direct.links[k].inertia);
+  }
+  CHECK(a.joints[2].name == "elbow_joint");
+  CHECK(a.joints[2].limits.lo == -1);
+  CHECK(a.joints[2].armature == 0.05);
+  // written back inline, it reads back to the same problem
+  check_same_problem(p, sawopt::parse_spatial_problem(sawopt::to_json(p), "inline.json"));
+
+  // the rules hold for the URDF's joints too, reported at the "urdf" object
+  const std::string src = problem_file.string();
+  CHECK(report(with(doc, "/arms/0/urdf/joints/elbow_joint/limits", json::array({1, -1})), src) ==
+        src + ": /arms/0/urdf: joint \"elbow_joint\" limits: must be ordered (lo <= hi), got [1, -1]");
+  CHECK(report(with(doc, "/arms/0/urdf/joints/elbow_joint/max_rate", "fast"), src) ==
+        src + ": /arms/0/urdf/joints/elbow_joint/max_rate: must be a number, got \"fast\"");
+  CHECK(report(with(doc, "/arms/0/urdf/tip", "tool0"), src) ==
+        src + ": /arms/0/urdf/tip: unknown key");
+  CHECK(report(with(doc, "/arms/0/links", json::array()), src) ==
+        src + ": /arms/0/links: must not be given with \"urdf\"");
+  // the URDF reader's own errors name the URDF file
+  const std::string missing = report(with(doc, "/arms/0/urdf/tip_link", "no_such_link"), src);
+  CAPTURE(missing);
+  CHECK(missing.rfind((kSource / "problems" / "urdf" / "ur5e.urdf").string(), 0) == 0);
+  CHECK(missing.find("no_such_link") != std::string::npos);
+}

@@ -14,22 +14,18 @@
 #include "sawopt/error.hpp"
 #include "sawopt/posture.hpp"
 #include "sawopt/spatial.hpp"
+#include "sawopt/urdf.hpp"
 
 namespace sawopt {
 
 /// The "urdf" object of an arm: the chain from `base_link` to `tip_link` of a URDF file,
-/// with per-joint overrides by joint name.
+/// with per-joint overrides by joint name, as load_urdf_arm (urdf.hpp) takes them.
 struct UrdfArmSource {
   std::string file;                  ///< as written in the problem file
   std::filesystem::path path;        ///< `file` resolved against the problem file's folder
   std::string base_link;
   std::string tip_link;
-  struct JointOverride {
-    std::optional<Interval> limits;  ///< rad
-    std::optional<double> max_rate;  ///< rad/s
-    std::optional<double> armature;  ///< kg m^2
-  };
-  std::map<std::string, JointOverride> joints;  ///< by URDF joint name
+  std::map<std::string, UrdfJointOverride> joints;  ///< by URDF joint name
 };
 
 /// The version of a problem document: the integer at /version, or nullopt when `doc` is not
@@ -41,8 +37,10 @@ std::optional<long> problem_document_version(const nlohmann::json& doc);
 /// valid. The shape (kinds of values, required and unknown keys, numbers finite and at most
 /// 1e6 in magnitude) is checked while the SpatialProblem is built; the semantic rules are
 /// validate_spatial_problem(const SpatialProblem&)'s (spatial.hpp), checked on what was
-/// built, except under a value whose shape is wrong. `source` names the document in the
-/// diagnostics and is the base for relative URDF paths.
+/// built, except under a value whose shape is wrong. An arm given as "urdf" is read by
+/// load_urdf_arm (its errors name the URDF file); the arm's "grasp" is then tip_link's pose
+/// in the tool frame. `source` names the document in the diagnostics and is the base for
+/// relative URDF paths.
 std::vector<Diagnostic> validate_spatial_problem(const nlohmann::json& doc,
                                                  std::string_view source);
 

@@ -49,6 +49,7 @@ class SpatialReader {
     if (semantics_) {
       for (Diagnostic& d : validate_spatial_problem(problem)) {
         if (unreliable(d.pointer)) continue;
+        from_urdf(d);
         // A rule about a value the document leaves out (a defaulted name, the joints of a
         // URDF arm) is reported at the object that leaves it out.
         while (!order_.count(d.pointer)) d.pointer = parent(d.pointer);
@@ -76,6 +77,30 @@ class SpatialReader {
   std::set<std::string> unreliable_;   // pointers whose value in `problem` is not the document's
   long next_ = 0;
   bool semantics_ = true;
+
+  std::set<std::string> urdf_arms_;    // pointers of the arms built from a URDF file
+
+  // A rule broken by a joint or link that a URDF file gave: reported at the arm's "urdf"
+  // object, naming the joint or link (its pointer is not in the document).
+  void from_urdf(Diagnostic& d) const {
+    for (const std::string& arm : urdf_arms_) {
+      for (const char* part : {"/joints/", "/links/"}) {
+        const std::string prefix = arm + part;
+        if (d.pointer.rfind(prefix, 0) != 0) continue;
+        const std::string tail = d.pointer.substr(prefix.size());
+        const std::size_t index = std::stoul(tail);
+        const SpatialArm& a = problem.arms[std::stoul(arm.substr(arm.rfind('/') + 1))];
+        const bool joint = part[1] == 'j';
+        const std::string& name = joint ? a.joints.at(index).name : a.links.at(index).name;
+        const std::size_t slash = tail.find('/');
+        d.message = std::string(joint ? "joint" : "link") + " " + json(name).dump() +
+                    (slash == std::string::npos ? "" : " " + tail.substr(slash + 1)) + ": " +
+                    d.message;
+        d.pointer = arm + "/urdf";
+        return;
+      }
+    }
+  }
 
   void visit(const std::string& ptr) { order_.emplace(ptr, next_++); }
   void report(std::string pointer, std::string message) {
@@ -236,10 +261,9 @@ class SpatialReader {
     if (!object(v, ptr)) return a;
     if (const json* n = field(v, ptr, "name", true)) string(*n, child(ptr, "name"), a.name);
     if (const json* b = field(v, ptr, "base", true)) pose(*b, child(ptr, "base"), a.base);
+    std::optional<UrdfArmSource> source;
     if (const json* u = field(v, ptr, "urdf", false)) {
-      urdf(*u, child(ptr, "urdf"));
-      unreliable_.insert(child(ptr, "joints"));  // not built: nothing to judge there
-      unreliable_.insert(child(ptr, "links"));
+      source = urdf(*u, child(ptr, "urdf"));
       for (const char* inline_key : {"joints", "links"}) {
         if (v.contains(inline_key)) {
           report(child(ptr, inline_key), "must not be given with \"urdf\"");
@@ -268,15 +292,33 @@ class SpatialReader {
       }
     }
     if (const json* g = field(v, ptr, "grasp", true)) pose(*g, child(ptr, "grasp"), a.grasp);
+    if (v.contains("urdf")) {
+      if (source && !unreliable(child(ptr, "grasp"))) {
+        try {
+          SpatialArm chain =
+              load_urdf_arm(source->path, source->base_link, source->tip_link, source->joints,
+                            a.grasp);
+          a.joints = std::move(chain.joints);
+          a.links = std::move(chain.links);
+          a.grasp = chain.grasp;  // the last moving link's frame in T
+          urdf_arms_.insert(ptr);
+        } catch (const InputError& e) {
+          unreliable_.insert(ptr);
+          for (const Diagnostic& d : e.diagnostics()) found_.push_back({next_++, d});
+        }
+      } else {
+        unreliable_.insert(ptr);  // no chain to judge the arm by
+      }
+    }
     unknown_keys(v, ptr, {"name", "base", "urdf", "links", "joints", "grasp"});
     return a;
   }
 
-  // The "urdf" object is read in full, so that its own mistakes are reported; the URDF
-  // reader that builds the chain from it plugs in here, at the end of this function.
-  void urdf(const json& v, const std::string& ptr) {
+  // The "urdf" object; nullopt when a value in it has the wrong shape (reported).
+  std::optional<UrdfArmSource> urdf(const json& v, const std::string& ptr) {
     UrdfArmSource u;
-    if (!object(v, ptr)) return;
+    if (!object(v, ptr)) return std::nullopt;
+    const std::size_t before = unreliable_.size();
     if (const json* f = field(v, ptr, "file", true)) string(*f, child(ptr, "file"), u.file);
     if (const json* b = field(v, ptr, "base_link", true))
       string(*b, child(ptr, "base_link"), u.base_link);
@@ -287,7 +329,7 @@ class SpatialReader {
       if (object(*j, jp)) {
         for (auto it = j->begin(); it != j->end(); ++it) {
           const std::string op = child(jp, it.key());
-          UrdfArmSource::JointOverride o;
+          UrdfJointOverride o;
           if (!object(*it, op)) continue;
           if (const json* l = field(*it, op, "limits", false)) {
             Interval limits;
@@ -302,11 +344,9 @@ class SpatialReader {
       }
     }
     unknown_keys(v, ptr, {"file", "base_link", "tip_link", "joints"});
+    if (unreliable_.size() != before) return std::nullopt;
     u.path = std::filesystem::path(source_).parent_path() / u.file;
-    // The arm cannot be built without a URDF reader: refused at the "urdf" object, and the
-    // arm's inline fields are not judged.
-    wrong(ptr, "URDF arms are not supported by this build of sawopt; write the arm's joints "
-               "and links inline");
+    return u;
   }
 
   SpatialLink link(const json& v, const std::string& ptr, std::size_t index) {
