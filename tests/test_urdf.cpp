@@ -390,6 +390,24 @@ TEST_CASE("urdf: the bundled UR5e from base_link to tool0 has the file's numbers
   CHECK(sawopt::validate_spatial_problem(with_tool(arm)).empty());
 }
 
+TEST_CASE("urdf: a joint origin composed to pitch pi/2 keeps its placement") {
+  // Fixed Ry(pi/2) then a joint turned by roll 0.3: the composed rotation is at the rpy
+  // singularity (pitch pi/2), where only roll - yaw is defined.
+  TempDir dir;
+  const fs::path file = dir.write("gimbal.urdf", R"(<robot name="gimbal">
+  <link name="b"/><link name="m"/>
+  <link name="l"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="turn" type="fixed"><parent link="b"/><child link="m"/><origin xyz="0.1 0.2 0.3" rpy="0 1.5707963267948966 0"/></joint>
+  <joint name="j" type="revolute"><parent link="m"/><child link="l"/><origin xyz="0.4 0 0" rpy="0.3 0 0"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="0"/></joint>
+</robot>)");
+  const SpatialArm arm = sawopt::load_urdf_arm(file, "b", "l");
+  REQUIRE(arm.joints.size() == 1);
+  const Isometry3d expected = placement({0.1, 0.2, 0.3}, 0, pi / 2, 0) * placement({0.4, 0, 0}, 0.3, 0, 0);
+  CHECK(close(placement_of(arm.joints[0].origin).matrix(), expected.matrix(), 1e-12));
+  CHECK(!arm.joints[0].max_rate.has_value());  // velocity="0": no rate limit
+}
+
 TEST_CASE("urdf: input errors name the file and the element") {
   TempDir dir;
   const fs::path chain = dir.write("chain.urdf", kChain);
@@ -410,6 +428,8 @@ TEST_CASE("urdf: input errors name the file and the element") {
   <joint name="hinge" type="continuous"><parent link="b"/><child link="bare"/><axis xyz="0 0 1"/></joint>
   <joint name="hinge0" type="continuous"><parent link="b"/><child link="massless"/><axis xyz="0 1 0"/></joint>
   <joint name="weld" type="fixed"><parent link="b"/><child link="frame"/></joint>
+  <link name="za"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="noaxis" type="continuous"><parent link="b"/><child link="za"/><axis xyz="0 0 0"/></joint>
 </robot>
 )");
 
@@ -439,6 +459,7 @@ TEST_CASE("urdf: input errors name the file and the element") {
         "a massless link");
   CHECK(load_error(kinds, "b", "frame") ==
         "no revolute or continuous joint on the chain from base_link \"b\" to tip_link \"frame\"");
+  CHECK(load_error(kinds, "b", "za") == "joint \"noaxis\": its axis is zero");
   sawopt::UrdfJointOverride o;
   o.max_rate = 1.0;
   CHECK(load_error(chain, "world_base", "tcp", {{"to_l1b", o}}) ==

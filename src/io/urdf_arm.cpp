@@ -98,15 +98,19 @@ urdf::ModelInterfaceSharedPtr parse(const fs::path& file, const std::string& nam
   static std::mutex handler_mutex;
   const std::lock_guard<std::mutex> lock(handler_mutex);
   CollectingHandler handler;
-  console_bridge::useOutputHandler(&handler);
   urdf::ModelInterfaceSharedPtr model;
   std::string exception_text;
-  try {
-    model = urdf::parseURDFFile(file.string());
-  } catch (const std::exception& e) {
-    exception_text = e.what();
+  {
+    struct Restore {
+      ~Restore() { console_bridge::restorePreviousOutputHandler(); }
+    } restore;
+    console_bridge::useOutputHandler(&handler);
+    try {
+      model = urdf::parseURDFFile(file.string());
+    } catch (const std::exception& e) {
+      exception_text = e.what();
+    }
   }
-  console_bridge::restorePreviousOutputHandler();
   if (model == nullptr) {
     std::string why = handler.errors;
     if (!exception_text.empty()) why += (why.empty() ? "" : "; ") + exception_text;
