@@ -644,8 +644,10 @@ TEST_CASE("problem: arm structure and names") {
 TEST_CASE("problem: format, version and solver settings") {
   CHECK(report(with(base(), "/format", "sawopt.posture")) ==
         "p.json: /format: must be \"sawopt.problem\", got \"sawopt.posture\"");
+  // a planar document that says version 2 is told so; a spatial one is pointed to its reader
   CHECK(report(with(base(), "/version", 2)) ==
-        "p.json: /version: version 2 (spatial) problems are read by load_spatial_problem");
+        "p.json: /version: must be the integer 1, got 2: the arms are written as a version 1 "
+        "(planar) problem's (/arms/0/base/position)");
   CHECK(report(with(base(), "/version", 3)) == "p.json: /version: must be the integer 1, got 3");
   CHECK(report(with(base(), "/version", "1")) ==
         "p.json: /version: must be the integer 1, got \"1\"");
@@ -653,7 +655,8 @@ TEST_CASE("problem: format, version and solver settings") {
         "p.json: /version: must be the integer 1, got 1.0");
   // another kind of document is not checked further against the problem rules
   CHECK(report(with(with(base(), "/version", 2), "/task/speed", -1)) ==
-        "p.json: /version: version 2 (spatial) problems are read by load_spatial_problem");
+        "p.json: /version: must be the integer 1, got 2: the arms are written as a version 1 "
+        "(planar) problem's (/arms/0/base/position)");
 
   CHECK(report(with(base(), "/solver/seed", -1)) == "p.json: /solver/seed: must be >= 0, got -1");
   CHECK(report(with(base(), "/solver/seed", 1.5)) ==

@@ -258,6 +258,16 @@ TEST_CASE("spatial_io: bad input is refused with the file and the JSON path") {
                        "p.json: /version: version 2 (spatial) problems are read by "
                        "load_spatial_problem",
                        sawopt::InputError);
+  // a planar document that says version 2: one line, from either reader
+  const json planar_v2 = with(sawopt::to_json(sawopt::load_problem(
+                                  kSource / "problems" / "paper-single-arm.json")),
+                              "/version", 2);
+  const std::string planar_message =
+      "p.json: /version: must be the integer 1, got 2: the arms are written as a version 1 "
+      "(planar) problem's (/arms/0/base/position)";
+  CHECK(report(planar_v2) == planar_message);
+  CHECK_THROWS_WITH_AS(sawopt::parse_problem(planar_v2, "p.json"), planar_message.c_str(),
+                       sawopt::InputError);
   CHECK(sawopt::problem_document_version(doc) == 2);
   CHECK(!sawopt::problem_document_version(json::array()).has_value());
 }

@@ -33,6 +33,13 @@ struct UrdfArmSource {
 /// load_spatial_problem (2) before reading.
 std::optional<long> problem_document_version(const nlohmann::json& doc);
 
+/// For a document that says version 2 but whose arms are written as a version-1 (planar)
+/// problem's (a base "position", a link "length" or a grasp "point"): the message both
+/// readers give at /version ("must be the integer 1, got 2: the arms are written as a
+/// version 1 (planar) problem's (/arms/0/base/position)"), naming the first such key;
+/// nullopt otherwise.
+std::optional<std::string> planar_arms_under_version_2(const nlohmann::json& doc);
+
 /// Every problem of a version-2 problem document, in document order; empty when it is
 /// valid. The shape (kinds of values, required and unknown keys, numbers finite and at most
 /// 1e6 in magnitude) is checked while the SpatialProblem is built; the semantic rules are

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/json_detail.hpp"
+#include "sawopt/spatial_io.hpp"
 
 namespace sawopt {
 
@@ -213,7 +214,9 @@ class Reader {
     }
     if (const json* v = field(doc, "", "version", true)) {
       if (v->is_number_integer() && *v == 2) {
-        report("/version", "version 2 (spatial) problems are read by load_spatial_problem");
+        const auto planar = planar_arms_under_version_2(doc);
+        report("/version",
+               planar ? *planar : "version 2 (spatial) problems are read by load_spatial_problem");
         foreign = true;
       } else if (!(v->is_number_integer() && *v == 1)) {
         report("/version", "must be the integer 1, got " + show(*v));

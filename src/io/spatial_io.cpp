@@ -234,6 +234,12 @@ class SpatialReader {
         foreign = true;
       }
     }
+    if (!foreign) {
+      if (auto planar = planar_arms_under_version_2(doc)) {
+        report("/version", std::move(*planar));
+        foreign = true;
+      }
+    }
     if (foreign) {
       semantics_ = false;
       return;
@@ -445,6 +451,33 @@ std::optional<long> problem_document_version(const nlohmann::json& doc) {
   const std::int64_t value = v->get<std::int64_t>();
   if (value < -1000000 || value > 1000000) return std::nullopt;
   return static_cast<long>(value);
+}
+
+std::optional<std::string> planar_arms_under_version_2(const nlohmann::json& doc) {
+  if (!doc.is_object() || problem_document_version(doc) != 2) return std::nullopt;
+  const auto arms = doc.find("arms");
+  if (arms == doc.end() || !arms->is_array()) return std::nullopt;
+  const auto has = [](const json& obj, const char* key) {
+    return obj.is_object() && obj.contains(key);
+  };
+  for (std::size_t a = 0; a < arms->size(); ++a) {
+    const json& arm = (*arms)[a];
+    if (!arm.is_object()) continue;
+    std::string at;
+    const std::string pa = "/arms/" + std::to_string(a);
+    if (arm.contains("base") && has(arm["base"], "position")) at = pa + "/base/position";
+    if (at.empty() && arm.contains("links") && arm["links"].is_array()) {
+      for (std::size_t k = 0; k < arm["links"].size() && at.empty(); ++k) {
+        if (has(arm["links"][k], "length")) at = pa + "/links/" + std::to_string(k) + "/length";
+      }
+    }
+    if (at.empty() && arm.contains("grasp") && has(arm["grasp"], "point")) at = pa + "/grasp/point";
+    if (!at.empty()) {
+      return "must be the integer 1, got 2: the arms are written as a version 1 (planar) "
+             "problem's (" + at + ")";
+    }
+  }
+  return std::nullopt;
 }
 
 std::vector<Diagnostic> validate_spatial_problem(const nlohmann::json& doc,
