@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <random>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -22,6 +23,9 @@
 #include <nlohmann/json.hpp>
 
 #include "sawopt/problem_io.hpp"
+#include "sawopt/spatial_io.hpp"
+
+#include "reference/spatial_random.hpp"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -409,7 +413,9 @@ TEST_CASE("schema: every bundled problem conforms, and the loader accepts it") {
   std::size_t count = 0;
   for (const auto& entry : fs::directory_iterator(kSource / "problems")) {
     const fs::path& file = entry.path();
-    if (file.extension() != ".json" || file.filename() == "schema.json") continue;
+    if (file.extension() != ".json" || file.filename() == "schema.json" ||
+        file.filename() == "schema-v2.json")
+      continue;
     ++count;
     const json doc = sawopt::read_json_file(file);
     CAPTURE(file);
@@ -615,5 +621,57 @@ TEST_CASE("schema: documents that only the loader rejects") {
     const std::string messages = loader_messages(doc);
     CHECK_FALSE(messages.empty());
     CHECK_MESSAGE(messages.find(c.message) != std::string::npos, messages);
+  }
+}
+
+// problems/schema-v2.json, the JSON Schema of version-2 (spatial) problem files, against
+// their loader (sawopt::validate_spatial_problem): the documents sawopt writes, and a few that
+// both refuse.
+TEST_CASE("schema: schema-v2.json accepts the version-2 documents that the loader accepts") {
+  const json document = sawopt::read_json_file(kSource / "problems" / "schema-v2.json");
+  CHECK(document.at("$schema") == "https://json-schema.org/draft/2020-12/schema");
+  const SchemaValidator v2(document);
+  const auto loader_v2 = [](const json& doc) {
+    return sawopt::validate_spatial_problem(doc, (kSource / "problems" / "x.json").string());
+  };
+  std::vector<json> accepted;
+  std::mt19937_64 rng(0x5c4e3a2);
+  for (int i = 0; i < 10; ++i) {
+    accepted.push_back(sawopt::to_json(sawopt::reference::random_spatial_case(rng).problem));
+  }
+  for (const char* name : {"paper-single-arm", "paper-dual-arm", "triple-arm"}) {
+    accepted.push_back(sawopt::to_json(sawopt::reference::embed_planar(
+        sawopt::load_problem(kSource / "problems" / (std::string(name) + ".json")))));
+  }
+  json urdf_arm = accepted.front();
+  urdf_arm["arms"] = json::array({json::parse(R"({
+      "name": "ur", "base": {"xyz": [0, 0, 0]}, "grasp": {"xyz": [0, 0, 0]},
+      "urdf": {"file": "urdf/ur5e.urdf", "base_link": "base_link", "tip_link": "tool0",
+               "joints": {"elbow_joint": {"limits": [-1, 1], "max_rate": 2}}}})")});
+  accepted.push_back(urdf_arm);
+  for (std::size_t i = 0; i < accepted.size(); ++i) {
+    CAPTURE(i);
+    CHECK_MESSAGE(loader_v2(accepted[i]).empty(), accepted[i].dump());
+    CHECK_MESSAGE(v2.accepts(accepted[i]), joined(v2.errors(accepted[i])));
+  }
+
+  const json base_doc = accepted[accepted.size() - 2];  // the triple arm in space
+  const std::vector<std::pair<const char*, std::function<void(json&)>>> rejected = {
+      {"version 1", set("/version", 1)},
+      {"an unknown key in a joint", set("/arms/0/joints/0/axs", json::array({0, 0, 1}))},
+      {"an axis of 2 numbers", set("/arms/0/joints/0/axis", json::array({0, 1}))},
+      {"an inertia of 5 numbers", set("/tool/inertia", json::array({1, 0, 0, 1, 0}))},
+      {"a joint without an origin", erase({"/arms/0/joints/0/origin"})},
+      {"a pose without xyz", erase({"/arms/0/grasp/xyz"})},
+      {"restitution 2", set("/task/restitution", 2)},
+      {"both urdf and inline joints",
+       set("/arms/0/urdf", json{{"file", "a.urdf"}, {"base_link", "a"}, {"tip_link", "b"}})},
+  };
+  for (const auto& [what, change] : rejected) {
+    CAPTURE(what);
+    json doc = base_doc;
+    change(doc);
+    CHECK_FALSE(loader_v2(doc).empty());
+    CHECK_FALSE(v2.accepts(doc));
   }
 }

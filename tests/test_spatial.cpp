@@ -259,7 +259,9 @@ TEST_CASE("spatial: planar problems written in space give the planar impulses") 
     int seen = 0;
     for (const fs::directory_entry& entry : fs::directory_iterator(dir)) {
       const fs::path file = entry.path();
-      if (file.extension() != ".json" || file.filename() == "schema.json") continue;
+      if (file.extension() != ".json" || file.filename() == "schema.json" ||
+          file.filename() == "schema-v2.json")
+        continue;
       const std::string name = file.stem().string();
       CAPTURE(name);
       const sawopt::Problem planar = sawopt::load_problem(file);
