@@ -430,6 +430,9 @@ TEST_CASE("urdf: input errors name the file and the element") {
   <joint name="weld" type="fixed"><parent link="b"/><child link="frame"/></joint>
   <link name="za"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
   <joint name="noaxis" type="continuous"><parent link="b"/><child link="za"/><axis xyz="0 0 0"/></joint>
+  <link name="mm"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="follower" type="continuous"><parent link="za"/><child link="mm"/><axis xyz="0 0 1"/>
+    <mimic joint="noaxis" multiplier="2" offset="0"/></joint>
 </robot>
 )");
 
@@ -460,6 +463,8 @@ TEST_CASE("urdf: input errors name the file and the element") {
   CHECK(load_error(kinds, "b", "frame") ==
         "no revolute or continuous joint on the chain from base_link \"b\" to tip_link \"frame\"");
   CHECK(load_error(kinds, "b", "za") == "joint \"noaxis\": its axis is zero");
+  CHECK(load_error(kinds, "za", "mm") ==
+        "joint \"follower\" mimics joint \"noaxis\": an arm's joints move independently");
   sawopt::UrdfJointOverride o;
   o.max_rate = 1.0;
   CHECK(load_error(chain, "world_base", "tcp", {{"to_l1b", o}}) ==

@@ -48,11 +48,11 @@ struct UrdfJointOverride {
 ///
 /// Throws InputError (file = `file`, message naming the element) if urdfdom cannot parse
 /// the file, a link name is unknown, tip_link is not below base_link, the chain has no
-/// revolute or continuous joint, a joint on the chain is prismatic, floating or planar, a
-/// joint's axis is zero, a moving link has no <inertial> (an <inertial> of mass 0 is fine),
-/// or an override names no revolute or continuous joint of the chain. The result is not
-/// validated further: SpatialModel (validate_spatial_problem) checks it with the rest of the
-/// problem.
+/// revolute or continuous joint, a joint on the chain is prismatic, floating or planar or
+/// mimics another (<mimic>), a joint's axis is zero, a moving link has no <inertial> (an
+/// <inertial> of mass 0 is fine), or an override names no revolute or continuous joint of
+/// the chain. The result is not validated further: SpatialModel (validate_spatial_problem)
+/// checks it with the rest of the problem.
 SpatialArm load_urdf_arm(const std::filesystem::path& file, const std::string& base_link,
                          const std::string& tip_link,
                          const std::map<std::string, UrdfJointOverride>& overrides = {},

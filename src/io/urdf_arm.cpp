@@ -60,7 +60,7 @@ RotationalInertia inertia_from_matrix(const Eigen::Matrix3d& I) {
   return {S(0, 0), S(0, 1), S(0, 2), S(1, 1), S(1, 2), S(2, 2)};
 }
 
-std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+std::string in_quotes(const std::string& s) { return "\"" + s + "\""; }
 
 const char* type_name(int type) {
   switch (type) {
@@ -177,12 +177,12 @@ SpatialArm load_urdf_arm(const fs::path& file, const std::string& base_link,
                          const Pose& grasp_tip_in_T) {
   const std::string name = file.string();
   const urdf::ModelInterfaceSharedPtr model = parse(file, name);
-  const std::string between = "from base_link " + quoted(base_link) + " to tip_link " +
-                              quoted(tip_link);
+  const std::string between = "from base_link " + in_quotes(base_link) + " to tip_link " +
+                              in_quotes(tip_link);
 
   const auto require_link = [&](const char* role, const std::string& link_name) {
     if (model->getLink(link_name) == nullptr) {
-      throw InputError(name, "", std::string(role) + " " + quoted(link_name) +
+      throw InputError(name, "", std::string(role) + " " + in_quotes(link_name) +
                                      ": the URDF has no link of that name");
     }
   };
@@ -193,13 +193,13 @@ SpatialArm load_urdf_arm(const fs::path& file, const std::string& base_link,
   std::vector<urdf::JointConstSharedPtr> chain;
   for (urdf::LinkConstSharedPtr link = model->getLink(tip_link); link->name != base_link;) {
     if (link->parent_joint == nullptr) {
-      throw InputError(name, "", "link " + quoted(tip_link) + " (tip_link) is not below link " +
-                                     quoted(base_link) + " (base_link)");
+      throw InputError(name, "", "link " + in_quotes(tip_link) + " (tip_link) is not below link " +
+                                     in_quotes(base_link) + " (base_link)");
     }
     chain.push_back(link->parent_joint);
     link = model->getLink(link->parent_joint->parent_link_name);
     if (link == nullptr) {  // urdfdom links every joint's parent; kept for a clear message
-      throw InputError(name, "", "joint " + quoted(chain.back()->name) +
+      throw InputError(name, "", "joint " + in_quotes(chain.back()->name) +
                                      ": its parent link is missing");
     }
   }
@@ -217,16 +217,21 @@ SpatialArm load_urdf_arm(const fs::path& file, const std::string& base_link,
       continue;
     }
     if (joint->type != urdf::Joint::REVOLUTE && joint->type != urdf::Joint::CONTINUOUS) {
-      throw InputError(name, "", "joint " + quoted(joint->name) + " (" + type_name(joint->type) +
+      throw InputError(name, "", "joint " + in_quotes(joint->name) + " (" + type_name(joint->type) +
                                      ") on the chain " + between +
                                      ": an arm's joints must be revolute, continuous or fixed");
+    }
+    if (joint->mimic != nullptr) {
+      throw InputError(name, "", "joint " + in_quotes(joint->name) + " mimics joint " +
+                                     in_quotes(joint->mimic->joint_name) +
+                                     ": an arm's joints move independently");
     }
     SpatialJoint out;
     out.name = joint->name;
     out.origin = pose_from_rigid(X_prev_joint);
     const Eigen::Vector3d axis(joint->axis.x, joint->axis.y, joint->axis.z);
     if (!(axis.norm() > 0) || !axis.allFinite()) {
-      throw InputError(name, "", "joint " + quoted(joint->name) + ": its axis is zero");
+      throw InputError(name, "", "joint " + in_quotes(joint->name) + ": its axis is zero");
     }
     out.axis = axis.normalized();
     if (joint->type == urdf::Joint::REVOLUTE && joint->limits != nullptr) {
@@ -237,8 +242,8 @@ SpatialArm load_urdf_arm(const fs::path& file, const std::string& base_link,
     }
     const urdf::LinkConstSharedPtr child = model->getLink(joint->child_link_name);
     if (child->inertial == nullptr) {
-      throw InputError(name, "", "link " + quoted(child->name) + " (moved by joint " +
-                                     quoted(joint->name) +
+      throw InputError(name, "", "link " + in_quotes(child->name) + " (moved by joint " +
+                                     in_quotes(joint->name) +
                                      ") has no <inertial>; write <mass value=\"0\"/> for a massless link");
     }
     std::vector<Body> bodies;
@@ -255,7 +260,7 @@ SpatialArm load_urdf_arm(const fs::path& file, const std::string& base_link,
     auto it = std::find_if(arm.joints.begin(), arm.joints.end(),
                            [&](const SpatialJoint& j) { return j.name == joint_name; });
     if (it == arm.joints.end()) {
-      throw InputError(name, "", "override for joint " + quoted(joint_name) +
+      throw InputError(name, "", "override for joint " + in_quotes(joint_name) +
                                      ": no revolute or continuous joint of that name on the chain " +
                                      between);
     }
