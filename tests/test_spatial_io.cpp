@@ -156,6 +156,14 @@ TEST_CASE("spatial_io: a hand-written document reads as written") {
   CHECK(d.arms[0].links[0].name == "0");
   CHECK(d.arms[0].base.rpy == Eigen::Vector3d::Zero());
   CHECK(!d.task.chip.has_value());
+  // no limits: a continuous joint, written back without them
+  const SpatialProblem c =
+      sawopt::parse_spatial_problem(without(base_document(), "/arms/0/joints/0/limits"), "p.json");
+  CHECK(!c.arms[0].joints[0].limits.bounded());
+  CHECK(c.arms[0].joints[1].limits.bounded());
+  const json written = sawopt::to_json(c);
+  CHECK(!written.at("arms")[0].at("joints")[0].contains("limits"));
+  CHECK(written.at("arms")[0].at("joints")[1].at("limits") == json::array({-2.0, 2.0}));
 }
 
 TEST_CASE("spatial_io: random mechanisms written and read back are the same problem") {
@@ -171,6 +179,7 @@ TEST_CASE("spatial_io: random mechanisms written and read back are the same prob
     for (auto& arm : c.problem.arms)
       for (auto& joint : arm.joints)
         if (rate(rng) > 2.5) joint.max_rate = rate(rng);
+    if (trial % 3 == 0) c.problem.arms[0].joints[0].limits = sawopt::Interval{};  // continuous
     const std::string text = sawopt::to_json(c.problem).dump();
     const SpatialProblem back = sawopt::parse_spatial_problem(json::parse(text), "r.json");
     CHECK(back.source == "r.json");

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
+#include <limits>
 #include <map>
 #include <set>
 #include <string>
@@ -375,7 +376,8 @@ class SpatialReader {
     if (const json* n = field(v, ptr, "name", false)) string(*n, child(ptr, "name"), j.name);
     if (const json* o = field(v, ptr, "origin", true)) pose(*o, child(ptr, "origin"), j.origin);
     if (const json* a = field(v, ptr, "axis", true)) vec3(*a, child(ptr, "axis"), j.axis);
-    if (const json* l = field(v, ptr, "limits", true)) interval(*l, child(ptr, "limits"), j.limits);
+    // No limits: a continuous joint (the default Interval is unbounded).
+    if (const json* l = field(v, ptr, "limits", false)) interval(*l, child(ptr, "limits"), j.limits);
     j.max_rate = optional_number(v, ptr, "max_rate");
     if (auto armature = optional_number(v, ptr, "armature")) j.armature = *armature;
     unknown_keys(v, ptr, {"name", "origin", "axis", "limits", "max_rate", "armature"});
@@ -502,10 +504,11 @@ nlohmann::json to_json(const SpatialProblem& problem) {
   for (const SpatialArm& a : problem.arms) {
     json joints = json::array();
     for (const SpatialJoint& j : a.joints) {
-      json joint = {{"name", j.name},
-                    {"origin", pose_json(j.origin)},
-                    {"axis", vec3_json(j.axis)},
-                    {"limits", json::array({j.limits.lo, j.limits.hi})}};
+      json joint = {{"name", j.name}, {"origin", pose_json(j.origin)}, {"axis", vec3_json(j.axis)}};
+      // A continuous joint (a URDF's) has no limits, which the file writes by leaving them out.
+      const bool unlimited = j.limits.lo == -std::numeric_limits<double>::infinity() &&
+                             j.limits.hi == std::numeric_limits<double>::infinity();
+      if (!unlimited) joint["limits"] = json::array({j.limits.lo, j.limits.hi});
       if (j.max_rate) joint["max_rate"] = *j.max_rate;
       if (j.armature != 0) joint["armature"] = j.armature;
       joints.push_back(std::move(joint));
