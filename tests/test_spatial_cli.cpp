@@ -224,3 +224,33 @@ TEST_CASE("spatial cli: a singular posture ends with exit 3 and prints no JSON")
         "sawopt: singular posture: q.json: the welds lose rank or the effective mass along the "
         "cutting direction is unbounded, so the measures are not finite\n");
 }
+
+TEST_CASE("spatial cli: evaluate on a URDF arm, the URDF file found beside the problem file") {
+  const fs::path dir = temp_dir();
+  fs::create_directories(dir / "robots");
+  fs::copy_file(kSource / "problems" / "urdf" / "ur5e.urdf", dir / "robots" / "ur5e.urdf");
+  write_text(dir / "p.json", R"({
+    "format": "sawopt.problem", "version": 2, "name": "ur5e-saw",
+    "arms": [{"name": "ur", "base": {"xyz": [0, 0, 0]}, "grasp": {"xyz": [0, 0, -0.05]},
+              "urdf": {"file": "robots/ur5e.urdf", "base_link": "base_link", "tip_link": "tool0"}}],
+    "tool": {"mass": 1.2, "com": [0.2, 0, 0], "inertia": [0.001, 0, 0, 0.02, 0, 0.02],
+             "blade": {"from": [0.05, 0, 0], "to": [0.4, 0, 0]}},
+    "task": {"direction": [0, 0, -1], "speed": 0.5}})");
+  write_text(dir / "q.json",
+             R"({"joints": {"ur": [0.3, -1.2, 1.5, -1.4, -1.5708, 0.2]}, "blade": 0.6})");
+  // run from another directory: the URDF path is relative to the problem file
+  const Run r = run({"evaluate", (dir / "p.json").string(), "--posture", (dir / "q.json").string()},
+                    kSource);
+  REQUIRE_MESSAGE(r.code == 0, r.err);
+  const json out = json::parse(r.out);
+  const sawopt::SpatialModel model(sawopt::load_spatial_problem(dir / "p.json"));
+  sawopt::SpatialData data(model);
+  Eigen::VectorXd q(6);
+  q << 0.3, -1.2, 1.5, -1.4, -1.5708, 0.2;
+  const auto& e = sawopt::evaluate(model, data, q, 0.6);
+  REQUIRE(e.status == sawopt::EvalStatus::ok);
+  CHECK(out.at("F_imp").get<double>() == e.F_imp);
+  CHECK(out.at("joint_impulses").size() == 6u);
+  CHECK(out.at("joint_impulses")[2].at("joint") == "elbow_joint");
+  CHECK(out.at("redundant_constraints") == 0);
+}
