@@ -19,6 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/document_reader.hpp"
 #include "io/json_detail.hpp"
 #include "sawopt/spatial_io.hpp"
 
@@ -28,16 +29,9 @@ using nlohmann::json;
 
 namespace {
 
-using detail::pointer_token;
+using detail::child;
+using detail::parent;
 using detail::show;
-
-std::string child(const std::string& ptr, std::string_view key) {
-  return ptr + "/" + pointer_token(key);
-}
-std::string child(const std::string& ptr, std::size_t index) {
-  return ptr + "/" + std::to_string(index);
-}
-std::string parent(const std::string& ptr) { return ptr.substr(0, ptr.rfind('/')); }
 
 // ---- reading ----------------------------------------------------------------------------
 
@@ -46,9 +40,9 @@ std::string parent(const std::string& ptr) { return ptr.substr(0, ptr.rfind('/')
 // the Problem it would have filled is marked unreliable: no semantic rule is then checked
 // under it (no cascades). Within an object, its fields come first, in the document's order,
 // then its unknown keys.
-class Reader {
+class Reader : detail::DocumentReader {
  public:
-  explicit Reader(std::string_view source) : source_(source) {}
+  explicit Reader(std::string_view source) : DocumentReader(source) {}
 
   Problem problem;
 
@@ -57,55 +51,11 @@ class Reader {
   std::vector<Diagnostic> read(const json& doc) {
     problem.source = source_;
     document(doc);
-    if (semantics_) {
-      for (Diagnostic& d : validate_problem(problem)) {
-        if (unreliable(d.pointer)) continue;
-        // A rule about a value the document leaves out (a defaulted joint name) is
-        // reported at the object that leaves it out.
-        while (!order_.count(d.pointer)) d.pointer = parent(d.pointer);
-        shown_as_written(doc, d);
-        d.file = source_;
-        const long at = order_.at(d.pointer);
-        found_.push_back({at, std::move(d)});
-      }
-    }
-    std::stable_sort(found_.begin(), found_.end(),
-                     [](const Found& a, const Found& b) { return a.order < b.order; });
-    std::vector<Diagnostic> out;
-    out.reserve(found_.size());
-    for (Found& f : found_) out.push_back(std::move(f.diagnostic));
-    return out;
+    return finish(semantics_ ? validate_problem(problem) : std::vector<Diagnostic>{},
+                  [](Diagnostic&) {}, [&](Diagnostic& d) { shown_as_written(doc, d); });
   }
 
  private:
-  struct Found {
-    long order;  // where in the reading it belongs
-    Diagnostic diagnostic;
-  };
-  std::string source_;
-  std::vector<Found> found_;
-  std::map<std::string, long> order_;  // pointer -> when it was read
-  std::set<std::string> unreliable_;   // pointers whose value in `problem` is not the document's
-  long next_ = 0;
-  bool semantics_ = true;              // false once the document is not a problem at all
-
-  void visit(const std::string& ptr) { order_.emplace(ptr, next_++); }
-  void report(std::string pointer, std::string message) {
-    found_.push_back({next_++, {source_, std::move(pointer), std::move(message)}});
-  }
-  /// The value at `ptr` has the wrong shape: reported, and nothing is checked under it.
-  void wrong(const std::string& ptr, std::string message) {
-    unreliable_.insert(ptr);
-    report(ptr, std::move(message));
-  }
-  bool unreliable(std::string ptr) const {
-    for (;;) {
-      if (unreliable_.count(ptr)) return true;
-      if (ptr.empty()) return false;
-      ptr = parent(ptr);
-    }
-  }
-
   // validate_problem words a value from the double it holds ("got -1"); the document may
   // have written it otherwise ("-1.0", "1e-7"): show it as written.
   static void shown_as_written(const json& doc, Diagnostic& d) {
@@ -116,53 +66,6 @@ class Reader {
     const json& v = doc.at(pointer);
     const bool pair = v.is_array() && v.size() == 2 && v[0].is_number() && v[1].is_number();
     if (v.is_number() || pair) d.message = d.message.substr(0, got + 6) + show(v);
-  }
-
-  bool object(const json& v, const std::string& ptr) {
-    visit(ptr);
-    if (v.is_object()) return true;
-    wrong(ptr, "must be an object, got " + show(v));
-    return false;
-  }
-
-  /// The member `key` of `obj`, or nullptr (reported if it is required).
-  const json* field(const json& obj, const std::string& ptr, const char* key, bool required) {
-    const auto it = obj.find(key);
-    if (it != obj.end()) return &*it;
-    if (required) {
-      unreliable_.insert(child(ptr, key));
-      report(ptr, std::string("missing required key \"") + key + "\"");
-    }
-    return nullptr;
-  }
-
-  void unknown_keys(const json& obj, const std::string& ptr,
-                    std::initializer_list<std::string_view> known) {
-    for (auto it = obj.begin(); it != obj.end(); ++it) {
-      if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
-        report(child(ptr, it.key()), "unknown key");
-      }
-    }
-  }
-
-  // Each reader of a value stores it into `out` when its shape is right.
-  void number(const json& v, const std::string& ptr, double& out) {
-    visit(ptr);
-    if (auto problem_of = detail::number_problem(v)) {
-      wrong(ptr, std::move(*problem_of));
-      return;
-    }
-    out = v.get<double>();
-  }
-
-  void string(const json& v, const std::string& ptr, std::string& out) {
-    visit(ptr);
-    if (!v.is_string()) {
-      wrong(ptr, "must be a string, got " + show(v));
-      out.clear();
-      return;
-    }
-    out = v.get<std::string>();
   }
 
   bool vec2(const json& v, const std::string& ptr, Eigen::Vector2d& out) {
@@ -182,20 +85,6 @@ class Reader {
   void interval(const json& v, const std::string& ptr, Interval& out) {
     Eigen::Vector2d p(out.lo, out.hi);
     if (vec2(v, ptr, p)) out = {p[0], p[1]};
-  }
-
-  /// A JSON integer of magnitude at most kMaxMagnitude (the lower bound is a semantic rule).
-  void integer(const json& v, const std::string& ptr, std::optional<int>& out) {
-    visit(ptr);
-    if (!v.is_number_integer()) {  // also false for 2.5, 2.0, true and "2"
-      wrong(ptr, "must be an integer, got " + show(v));
-    } else if (v.is_number_unsigned()
-                   ? v.get<std::uint64_t>() > static_cast<std::uint64_t>(detail::kMaxMagnitude)
-                   : std::abs(v.get<double>()) > detail::kMaxMagnitude) {
-      wrong(ptr, "must be at most 1e6 in magnitude, got " + show(v));
-    } else {
-      out = v.get<int>();
-    }
   }
 
   // ---- the document ----

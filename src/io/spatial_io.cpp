@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/document_reader.hpp"
 #include "io/json_detail.hpp"
 #include "sawopt/problem_io.hpp"
 
@@ -27,58 +28,24 @@ using nlohmann::json;
 
 namespace {
 
-using detail::pointer_token;
+using detail::child;
+using detail::parent;
 using detail::show;
 
-std::string child(const std::string& ptr, std::string_view key) {
-  return ptr + "/" + pointer_token(key);
-}
-std::string child(const std::string& ptr, std::size_t index) {
-  return ptr + "/" + std::to_string(index);
-}
-std::string parent(const std::string& ptr) { return ptr.substr(0, ptr.rfind('/')); }
-
-class SpatialReader {
+class SpatialReader : detail::DocumentReader {
  public:
-  explicit SpatialReader(std::string_view source) : source_(source) {}
+  explicit SpatialReader(std::string_view source) : DocumentReader(source) {}
 
   SpatialProblem problem;
 
   std::vector<Diagnostic> read(const json& doc) {
     problem.source = source_;
     document(doc);
-    if (semantics_) {
-      for (Diagnostic& d : validate_spatial_problem(problem)) {
-        if (unreliable(d.pointer)) continue;
-        from_urdf(d);
-        // A rule about a value the document leaves out (a defaulted name, the joints of a
-        // URDF arm) is reported at the object that leaves it out.
-        while (!order_.count(d.pointer)) d.pointer = parent(d.pointer);
-        d.file = source_;
-        const long at = order_.at(d.pointer);
-        found_.push_back({at, std::move(d)});
-      }
-    }
-    std::stable_sort(found_.begin(), found_.end(),
-                     [](const Found& a, const Found& b) { return a.order < b.order; });
-    std::vector<Diagnostic> out;
-    out.reserve(found_.size());
-    for (Found& f : found_) out.push_back(std::move(f.diagnostic));
-    return out;
+    return finish(semantics_ ? validate_spatial_problem(problem) : std::vector<Diagnostic>{},
+                  [&](Diagnostic& d) { from_urdf(d); }, [](Diagnostic&) {});
   }
 
  private:
-  struct Found {
-    long order;
-    Diagnostic diagnostic;
-  };
-  std::string source_;
-  std::vector<Found> found_;
-  std::map<std::string, long> order_;  // pointer -> when it was read
-  std::set<std::string> unreliable_;   // pointers whose value in `problem` is not the document's
-  long next_ = 0;
-  bool semantics_ = true;
-
   std::set<std::string> urdf_arms_;    // pointers of the arms built from a URDF file
 
   // A rule broken by a joint or link that a URDF file gave: reported at the arm's "urdf"
@@ -101,68 +68,6 @@ class SpatialReader {
         return;
       }
     }
-  }
-
-  void visit(const std::string& ptr) { order_.emplace(ptr, next_++); }
-  void report(std::string pointer, std::string message) {
-    found_.push_back({next_++, {source_, std::move(pointer), std::move(message)}});
-  }
-  void wrong(const std::string& ptr, std::string message) {
-    unreliable_.insert(ptr);
-    report(ptr, std::move(message));
-  }
-  bool unreliable(std::string ptr) const {
-    for (;;) {
-      if (unreliable_.count(ptr)) return true;
-      if (ptr.empty()) return false;
-      ptr = parent(ptr);
-    }
-  }
-
-  bool object(const json& v, const std::string& ptr) {
-    visit(ptr);
-    if (v.is_object()) return true;
-    wrong(ptr, "must be an object, got " + show(v));
-    return false;
-  }
-
-  const json* field(const json& obj, const std::string& ptr, const char* key, bool required) {
-    const auto it = obj.find(key);
-    if (it != obj.end()) return &*it;
-    if (required) {
-      unreliable_.insert(child(ptr, key));
-      report(ptr, std::string("missing required key \"") + key + "\"");
-    }
-    return nullptr;
-  }
-
-  void unknown_keys(const json& obj, const std::string& ptr,
-                    std::initializer_list<std::string_view> known) {
-    for (auto it = obj.begin(); it != obj.end(); ++it) {
-      if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
-        report(child(ptr, it.key()), "unknown key");
-      }
-    }
-  }
-
-  bool number(const json& v, const std::string& ptr, double& out) {
-    visit(ptr);
-    if (auto problem_of = detail::number_problem(v)) {
-      wrong(ptr, std::move(*problem_of));
-      return false;
-    }
-    out = v.get<double>();
-    return true;
-  }
-
-  void string(const json& v, const std::string& ptr, std::string& out) {
-    visit(ptr);
-    if (!v.is_string()) {
-      wrong(ptr, "must be a string, got " + show(v));
-      out.clear();
-      return;
-    }
-    out = v.get<std::string>();
   }
 
   /// An array of `n` numbers into out[0..n).
@@ -311,7 +216,7 @@ class SpatialReader {
           urdf_arms_.insert(ptr);
         } catch (const InputError& e) {
           unreliable_.insert(ptr);
-          for (const Diagnostic& d : e.diagnostics()) found_.push_back({next_++, d});
+          for (const Diagnostic& d : e.diagnostics()) report(d);
         }
       } else {
         unreliable_.insert(ptr);  // no chain to judge the arm by
