@@ -256,7 +256,9 @@ SpatialArm load_urdf_arm(const fs::path& file, const std::string& base_link,
     throw InputError(name, "", "no revolute or continuous joint on the chain " + between);
   }
 
-  for (const auto& [joint_name, o] : overrides) {
+  for (const auto& override_entry : overrides) {
+    const std::string& joint_name = override_entry.first;  // a plain name: lambdas capture it
+    const auto& o = override_entry.second;
     auto it = std::find_if(arm.joints.begin(), arm.joints.end(),
                            [&](const SpatialJoint& j) { return j.name == joint_name; });
     if (it == arm.joints.end()) {
