@@ -1,4 +1,5 @@
-// Exact gradients of the spatial evaluation (spatial_gradient.hpp) against central finite
+// Exact gradients of the spatial evaluation (spatial_gradient.hpp: F_imp, the effective mass,
+// w_ii) against central finite
 // differences of evaluate(): for one arm along every joint angle, for closed chains along
 // random directions that keep the chain closed (the null space of the closure's Jacobian,
 // built here from the evaluation's joint axes and origins), and along the blade fraction;
@@ -46,13 +47,13 @@ Eigen::MatrixXd closure_jacobian(const SpatialModel& model, const SpatialEvaluat
 }
 
 struct Values {
-  double F_imp, effective_mass;
+  double F_imp, effective_mass, w_ii;
 };
 Values values_at(const SpatialModel& model, SpatialData& data, const Eigen::VectorXd& q, double s,
                  SpatialSolver solver) {
   const SpatialEvaluation& e = sawopt::evaluate(model, data, q, s, solver);
   REQUIRE(e.status == EvalStatus::ok);
-  return {e.F_imp, e.effective_mass};
+  return {e.F_imp, e.effective_mass, e.w_ii};
 }
 
 // Central differences along direction t (in q) or along s; compares with the gradient.
@@ -67,7 +68,9 @@ int check_directions(const ref::SpatialRandomCase& c, SpatialSolver solver, std:
   for (const auto& arm : c.problem.arms)
     for (const auto& link : arm.links) mass += link.mass;
   if (e.effective_mass > 1e2 * mass) return 0;  // near a singularity FD is not a fair judge
-  const double F0 = e.F_imp, m0 = e.effective_mass;
+  const double F0 = e.F_imp, m0 = e.effective_mass, w0 = e.w_ii;
+  // w_ii's gradient exists wherever the welds are independent (S_F of full rank is generic).
+  CHECK(g.has_w_ii_gradient == (model.redundant_constraints() == 0));
 
   // Directions: every joint (one arm), or random closure-keeping ones.
   std::vector<Eigen::VectorXd> directions;
@@ -101,6 +104,10 @@ int check_directions(const ref::SpatialRandomCase& c, SpatialSolver solver, std:
     const double dm = (plus.effective_mass - minus.effective_mass) / (2 * h);
     CHECK(std::abs(g.dF_imp_dq.dot(t) - dF) <= 2e-6 * F0 + 1e-6 * std::abs(dF));
     CHECK(std::abs(g.d_effective_mass_dq.dot(t) - dm) <= 2e-6 * m0 + 1e-6 * std::abs(dm));
+    if (g.has_w_ii_gradient) {
+      const double dw = (plus.w_ii - minus.w_ii) / (2 * h);
+      CHECK(std::abs(g.dw_ii_dq.dot(t) - dw) <= 2e-6 * w0 + 1e-6 * std::abs(dw));
+    }
     ++compared;
   }
   // The blade fraction, away from its ends.
@@ -112,10 +119,14 @@ int check_directions(const ref::SpatialRandomCase& c, SpatialSolver solver, std:
   const double dm = (plus.effective_mass - minus.effective_mass) / (2 * h);
   CHECK(std::abs(g.dF_imp_ds - dF) <= 2e-6 * F0 + 1e-6 * std::abs(dF));
   CHECK(std::abs(g.d_effective_mass_ds - dm) <= 2e-6 * m0 + 1e-6 * std::abs(dm));
+  if (g.has_w_ii_gradient) {
+    const double dw = (plus.w_ii - minus.w_ii) / (2 * h);
+    CHECK(std::abs(g.dw_ii_ds - dw) <= 2e-6 * w0 + 1e-6 * std::abs(dw));
+  }
   return compared + 1;
 }
 
-TEST_CASE("spatial gradient: F_imp and the effective mass against finite differences") {
+TEST_CASE("spatial gradient: F_imp, the effective mass and w_ii against finite differences") {
   std::mt19937_64 rng(9090);
   ref::SpatialRandomOptions options;
   options.armature_probability = 0.3;

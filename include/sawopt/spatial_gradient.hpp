@@ -26,12 +26,22 @@ struct SpatialGradient {
   double dF_imp_ds = 0;                 ///< N s per unit blade fraction
   Eigen::VectorXd d_effective_mass_dq;  ///< kg / rad
   double d_effective_mass_ds = 0;       ///< kg per unit blade fraction
+  /// Whether dw_ii_dq and dw_ii_ds were computed: true when the status is ok, the model's
+  /// welds are independent (SpatialModel::redundant_constraints() == 0) and S_F has full
+  /// rank 3. Where the welds are redundant (a planar mechanism written in space) the weld
+  /// impulses, and with them S_F, are the least-norm choice among many, and their
+  /// derivative is not computed; where S_F loses rank, w_ii = 0 is not differentiable.
+  bool has_w_ii_gradient = false;
+  Eigen::VectorXd dw_ii_dq;             ///< per rad (w_ii is dimensionless)
+  double dw_ii_ds = 0;                  ///< per unit blade fraction
 };
 
-/// evaluate(model, data, q, s, solver), then the gradients of F_imp and of the effective
-/// mass into `gradient` (zeros unless the status is ok). Checks its arguments as evaluate()
-/// does, and `gradient` must be sized for the model (ArgumentError otherwise). Allocates
-/// nothing; its cost is evaluate()'s plus one pass over the joints.
+/// evaluate(model, data, q, s, solver), then the gradients of F_imp, of the effective mass
+/// and of w_ii into `gradient` (zeros unless the status is ok). Checks its arguments as
+/// evaluate() does, and `gradient` must be sized for the model (ArgumentError otherwise).
+/// Allocates nothing; its cost is evaluate()'s plus a fixed number of passes over the joints
+/// and one more solve with the factorization evaluate() made (w_ii's adjoint), whatever the
+/// number of joints.
 const SpatialEvaluation& evaluate_with_gradient(const SpatialModel& model, SpatialData& data,
                                                 const Eigen::Ref<const Eigen::VectorXd>& q,
                                                 double s, SpatialGradient& gradient,

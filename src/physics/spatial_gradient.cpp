@@ -1,28 +1,51 @@
-// Exact gradients of F_imp and of the effective mass (spatial_gradient.hpp).
+// Exact gradients of F_imp, of the effective mass and of w_ii (spatial_gradient.hpp).
 //
-// With K = [M G^T; G 0] (maximal coordinates v = (qdot, v_Tcom, omega_T), the welds G) and
-// b = (B^T n, 0), n^T A n = b^T K^-1 b. Let u = dv per unit impulse +n (U3 n) and lambda the
-// welds' impulses on the last links for it (Lambda3 n): M u = B^T n + G^T lambda, G u = 0.
-// Differentiating the quadratic form, for each coordinate x of (q, s):
+// With K = [M G^T; G 0] (maximal coordinates v = (qdot, v_Tcom, omega_T), the welds G) the
+// impact solves K [U; -Lambda] = [B^T; 0] for the 3 columns of a unit impulse at C (U = U3,
+// Lambda = Lambda3). Three derivative pieces, for each coordinate x of (q, s) and any fixed
+// vectors, are passes over the joints in spatial-vector form about a fixed point O (each
+// arm's base point): joint i's twist S_i = (a_i, o_i x a_i); turning joint i by dq turns
+// everything beyond it, so dS_j = S_i x S_j dq for j > i, and with V_k = sum_{j<=k} S_j x_j
+// the twist of link k for coordinate velocities x:
+//  - x^T dM/dq_i x = 2 dT/dq_i = 2 [-(a_i x w_i) . P_i + (omega_i x a_i) . H_i], where w_i is
+//    the velocity of joint i's origin, P_i and H_i the linear momentum of the links beyond
+//    joint i and their angular momentum about o_i; for arm 0 also the tool's inertia turning,
+//    2 omega_T . (a_i x I_T omega_T) (the tool's coordinates do not move with q). A bilinear
+//    z^T dM u comes from it by polarization, 1/4 [(z+u)^T dM (z+u) - (z-u)^T dM (z-u)].
+//  - l^T dB/dq_i x = l . (omega_T x (a_i x r_C)) for arm 0 (r_C = p_WC - p_Tcom turns with it);
+//    l^T dB/ds x = l . (omega_T x R_WT (blade_to - blade_from)).
+//  - lambda_a . G_a x = f . dv_O + m_O . d_omega for the weld wrench (f, m about P_a; m_O =
+//    m + (P_a - O) x f) and the mismatch (d_omega, dv_O) of the last link's and the tool's
+//    twists at O. With the wrench held: for joint i of arm a, f . (a_i x dv_O + (o_i x a_i) x
+//    d_omega) + m_O . (a_i x d_omega), (d_omega, dv_O) = V_last - V_i, plus d_omega_weld .
+//    ((a_i x (P_a - o_i)) x f) as P_a moves (zero where x satisfies the welds' angular rows,
+//    as every x passed here does: u, and the adjoint's Z_u, whose right-hand side Lambda_bar
+//    has no moment rows; kept so that the function is what its name says); for joint i of
+//    arm 0 also f_b . (omega_T x (a_i x (p_Tcom - o_i))) for every arm b (the tool's velocity
+//    at O moves with p_Tcom).
+//
+// F_imp and the effective mass. With u = U n and lambda = Lambda n, n^T A n = b^T K^-1 b for
+// b = (B^T n, 0), so
 //     d(n^T A n)/dx = 2 n^T (dB/dx) u - u^T (dM/dx) u + 2 lambda^T (dG/dx) u.        (G1)
 // (Where the welds are redundant lambda is not unique, but any solution gives the same
 // value: differentiating G u = 0 along the generic rank shows eta^T (dG/dx) u = 0 for every
-// eta with G^T eta = 0.) Each term is a pass over the joints, in spatial-vector form about a
-// fixed point O (each arm's base point): joint i's twist S_i = (a_i, o_i x a_i); turning
-// joint i by dq turns everything beyond it, so dS_j = S_i x S_j dq for j > i, and with V_k
-// = sum_{j<=k} S_j u_j the twist of link k:
-//  - u^T dM/dq_i u = 2 dT/dq_i = 2 [-(a_i x w_i) . P_i + (omega_i x a_i) . H_i], where w_i is
-//    the velocity of joint i's origin, P_i and H_i the linear momentum of the links beyond
-//    joint i and their angular momentum about o_i; for arm 0 also the tool's inertia turning,
-//    2 omega_T . (a_i x I_T omega_T) (the tool's coordinates do not move with q).
-//  - n^T dB/dq_i u = n . (omega_T x (a_i x r_C)) for arm 0 (r_C = p_WC - p_Tcom turns with it);
-//    n^T dB/ds u = n . (omega_T x R_WT (blade_to - blade_from)).
-//  - lambda_a . G_a u is the weld wrench (f, m_O about O) on the mismatch of the last link's
-//    and the tool's twists at O; its derivative with the wrench held: for joint i of arm a,
-//    f . (a_i x dv_O + (o_i x a_i) x d_omega) + m_O . (a_i x d_omega), with (d_omega, dv_O) =
-//    V_last - V_i; for joint i of arm 0, also f_b . (omega_T x (a_i x (p_Tcom - o_i))) for
-//    every arm b (the tool's origin velocity v_Tcom - omega_T x p_Tcom moves with p_Tcom).
-// Then F_imp = (1 + e) speed / (n^T A n + c) and m_eff = 1 / n^T A n give the chain rule.
+// eta with G^T eta = 0.) Then F_imp = (1 + e) speed / (n^T A n + c), m_eff = 1 / n^T A n.
+//
+// w_ii, by the adjoint method. w = |det R| for S_F = Q R, so dw = tr(W_bar^T dS_F) with
+// W_bar = w S_F (S_F^T S_F)^-1 = Q cof(R) (cof(R) = det(R) R^-T, exact however close to
+// rank-deficient S_F is). The rows of joint i (link k of arm a) are S_F,i = sum_{b>=k}
+// m_b J_com,b U_a - lambda_f,a, so
+//     dw = sum_b m_b tr(Q_b^T dJ_com,b U_a) + tr(U_bar^T dU) - tr(Lambda_bar^T dLambda),
+// Q_b = sum_{i<=b} W_bar_i (over the arm), U_bar_a = sum_b m_b J_com,b^T Q_b, Lambda_bar_f,a =
+// sum_{i in arm a} W_bar_i (zero moment rows). The first term is explicit:
+// dv_b/dq_i = a_i x (v_b - w_i(c_b)) + omega_i x (a_i x (c_b - o_i)), with w_i(c) the velocity
+// of the point c moving with link i, which sums over b >= i into
+//     a . S1 - (a x v_O,i) . S0 + (a x omega_i) . S4 - S0 . (omega_i x (a x o_i)),        (G2)
+//     S0 = sum m_b Q_b, S1 = sum v_b x m_b Q_b, S4 = sum m_b Q_b x c_b (positions from O).
+// The other two are one linear solve, whatever the number of coordinates: with Z solving
+// K Z = [U_bar; Lambda_bar] (the adjoint, the same factorization as the impact),
+//     tr(U_bar^T dU) - tr(Lambda_bar^T dLambda) = tr(Z_u^T dB^T) - tr(Z_u^T dM U)
+//                                                + tr(Lambda^T dG Z_u) - tr(Z_mu^T dG U).    (G3)
 
 #include <vector>
 
@@ -30,61 +53,41 @@
 
 #include "physics/check.hpp"
 #include "physics/spatial_scratch.hpp"
+#include "physics/thin_qr.hpp"
 #include "sawopt/spatial_gradient.hpp"
 
 namespace sawopt {
+namespace {
 
-SpatialGradient::SpatialGradient(const SpatialModel& model)
-    : dF_imp_dq(Eigen::VectorXd::Zero(model.num_joints())),
-      d_effective_mass_dq(Eigen::VectorXd::Zero(model.num_joints())) {}
+using Scratch = SpatialData::Scratch;
+using ConstVector = Eigen::Ref<const Eigen::VectorXd>;
 
-const SpatialEvaluation& evaluate_with_gradient(const SpatialModel& model, SpatialData& data,
-                                                const Eigen::Ref<const Eigen::VectorXd>& q,
-                                                double s, SpatialGradient& gradient,
-                                                SpatialSolver solver) {
-  constexpr const char* kFunction = "sawopt::evaluate_with_gradient";
-  detail::check_size(kFunction, "gradient.dF_imp_dq", gradient.dF_imp_dq.size(),
-                     model.num_joints(), "the spatial model", "SpatialModel::num_joints()");
-  detail::check_size(kFunction, "gradient.d_effective_mass_dq",
-                     gradient.d_effective_mass_dq.size(), model.num_joints(), "the spatial model",
-                     "SpatialModel::num_joints()");
-  const SpatialEvaluation& out = evaluate(model, data, q, s, solver);
-  gradient.dF_imp_dq.setZero();
-  gradient.d_effective_mass_dq.setZero();
-  gradient.dF_imp_ds = gradient.d_effective_mass_ds = 0;
-  if (out.status != EvalStatus::ok) return out;
+// Each link's twist (omega, v at O = the arm's base point) for coordinate velocities x, into
+// w.twist_omega and w.twist_v_O.
+void link_twists(const SpatialModel& model, Scratch& w, int arm, const ConstVector& x) {
+  const Eigen::Vector3d ref = model.base(arm).p;
+  Eigen::Vector3d omega = Eigen::Vector3d::Zero(), v_O = Eigen::Vector3d::Zero();
+  for (int k = 0; k < model.num_joints(arm); ++k) {
+    const int i = model.joint_offset(arm) + k;
+    const Eigen::Vector3d axis = w.axis_W.col(i), o = w.p_W_joint.col(i) - ref;
+    omega += x[i] * axis;
+    v_O += x[i] * o.cross(axis);
+    w.twist_omega.col(i) = omega;
+    w.twist_v_O.col(i) = v_O;
+  }
+}
 
+// gradient[i] += coef x^T (dM/dq_i) x.
+void add_inertia_quadratic(const SpatialModel& model, Scratch& w, const ConstVector& x,
+                           double coef, Eigen::VectorXd& gradient) {
   const SpatialProblem& p = model.problem();
-  SpatialData::Scratch& w = data.scratch();
-  const int arms = model.num_arms(), tool = model.num_joints();
-  const Eigen::Vector3d& nW = model.n_W();
-  const Eigen::Vector3d omega_T = w.U3.middleRows<3>(tool + 3) * nW;
+  const int tool = model.num_joints();
+  const Eigen::Vector3d omega_T = x.segment<3>(tool + 3);
   const Eigen::Vector3d L_T = w.I_W_tool * omega_T;
-
-  // The weld forces for this u, summed: they all see the tool's origin move with p_Tcom.
-  Eigen::Vector3d f_sum = Eigen::Vector3d::Zero();
-  for (int a = 0; a < arms; ++a) f_sum += w.Lambda3.middleRows<3>(6 * a) * nW;
-
-  Eigen::VectorXd& dnAn = gradient.d_effective_mass_dq;  // d(n^T A n)/dq first, scaled below
-  for (int a = 0; a < arms; ++a) {
+  for (int a = 0; a < model.num_arms(); ++a) {
     const int first = model.joint_offset(a), count = model.num_joints(a);
     const Eigen::Vector3d ref = model.base(a).p;
-    const Eigen::Vector3d f = w.Lambda3.middleRows<3>(6 * a) * nW;
-    const Eigen::Vector3d m_O = w.Lambda3.middleRows<3>(6 * a + 3) * nW +
-                                (w.p_W_last.col(a) - ref).cross(f);
-    // Forward: each link's twist (omega_k, v_O,k) about O = ref.
-    Eigen::Vector3d omega = Eigen::Vector3d::Zero(), v_O = Eigen::Vector3d::Zero();
-    for (int k = 0; k < count; ++k) {
-      const int i = first + k;
-      const Eigen::Vector3d axis = w.axis_W.col(i), o = w.p_W_joint.col(i) - ref;
-      const double rate = w.U3.row(i).dot(nW.transpose());
-      omega += rate * axis;
-      v_O += rate * o.cross(axis);
-      w.twist_omega.col(i) = omega;
-      w.twist_v_O.col(i) = v_O;
-    }
-    const Eigen::Vector3d omega_last = omega, v_O_last = v_O;
-    // Backward: the momenta of the links beyond joint i, and the three terms of (G1).
+    link_twists(model, w, a, x);
     Eigen::Vector3d P = Eigen::Vector3d::Zero(), H_O = Eigen::Vector3d::Zero();
     for (int k = count - 1; k >= 0; --k) {
       const int i = first + k;
@@ -97,22 +100,300 @@ const SpatialEvaluation& evaluate_with_gradient(const SpatialModel& model, Spati
       H_O += w.I_W_link[i] * omega_k + m * c.cross(v_c);
       const Eigen::Vector3d w_i = v_O_k + omega_k.cross(o);  // joint i's origin's velocity
       const Eigen::Vector3d H_i = H_O - o.cross(P);          // about o_i
-      double term_M = 2 * (-(axis.cross(w_i)).dot(P) + (omega_k.cross(axis)).dot(H_i));
-      double term_B = 0;
-      const Eigen::Vector3d d_omega = omega_last - omega_k, dv_O = v_O_last - v_O_k;
-      double term_G = 2 * (f.dot(axis.cross(dv_O) + o.cross(axis).cross(d_omega)) +
-                           m_O.dot(axis.cross(d_omega)));
-      if (a == 0) {
-        term_M += 2 * omega_T.dot(axis.cross(L_T));
-        term_B = 2 * nW.dot(omega_T.cross(axis.cross(w.r_C)));
-        const Eigen::Vector3d com_arm = w.p_W_Tcom - w.p_W_joint.col(i);
-        term_G += 2 * f_sum.dot(omega_T.cross(axis.cross(com_arm)));
-      }
-      dnAn[i] = term_B - term_M + term_G;
+      double term = 2 * (-(axis.cross(w_i)).dot(P) + (omega_k.cross(axis)).dot(H_i));
+      if (a == 0) term += 2 * omega_T.dot(axis.cross(L_T));
+      gradient[i] += coef * term;
     }
   }
+}
+
+// gradient[i] += coef z^T (dM/dq_i) u, by polarization (dM is symmetric).
+void add_inertia_bilinear(const SpatialModel& model, Scratch& w, const ConstVector& z,
+                          const ConstVector& u, double coef, Eigen::VectorXd& gradient) {
+  w.u_plus = z + u;
+  w.u_minus = z - u;
+  add_inertia_quadratic(model, w, w.u_plus, 0.25 * coef, gradient);
+  add_inertia_quadratic(model, w, w.u_minus, -0.25 * coef, gradient);
+}
+
+// gradient[i] += coef l^T (dB/dq_i) x; returns coef l^T (dB/ds) x.
+double add_impulse_map_bilinear(const SpatialModel& model, const Scratch& w,
+                                const Eigen::Vector3d& l, const ConstVector& x, double coef,
+                                Eigen::VectorXd& gradient) {
+  const SpatialProblem& p = model.problem();
+  const int tool = model.num_joints();
+  const Eigen::Vector3d omega_T = x.segment<3>(tool + 3);
+  for (int i = 0; i < model.num_joints(0); ++i) {
+    gradient[i] += coef * l.dot(omega_T.cross(w.axis_W.col(i).cross(w.r_C)));
+  }
   const Eigen::Vector3d e_W = w.R_WT * (p.tool.p_T_blade_to - p.tool.p_T_blade_from);
-  const double dnAn_ds = 2 * nW.dot(omega_T.cross(e_W));
+  return coef * l.dot(omega_T.cross(e_W));
+}
+
+// gradient[i] += coef lambda^T (dG/dq_i) x, lambda 6 rows per arm (force, moment about P_a).
+void add_weld_bilinear(const SpatialModel& model, Scratch& w, const ConstVector& lambda,
+                       const ConstVector& x, double coef, Eigen::VectorXd& gradient) {
+  const int arms = model.num_arms(), tool = model.num_joints();
+  const Eigen::Vector3d omega_T = x.segment<3>(tool + 3);
+  Eigen::Vector3d f_sum = Eigen::Vector3d::Zero();  // every weld sees the tool's origin move
+  for (int a = 0; a < arms; ++a) f_sum += lambda.segment<3>(6 * a);
+  for (int a = 0; a < arms; ++a) {
+    const int first = model.joint_offset(a), count = model.num_joints(a);
+    const Eigen::Vector3d ref = model.base(a).p, P_a = w.p_W_last.col(a);
+    const Eigen::Vector3d f = lambda.segment<3>(6 * a);
+    const Eigen::Vector3d m_O = lambda.segment<3>(6 * a + 3) + (P_a - ref).cross(f);
+    link_twists(model, w, a, x);
+    const Eigen::Vector3d omega_last = w.twist_omega.col(first + count - 1);
+    const Eigen::Vector3d v_O_last = w.twist_v_O.col(first + count - 1);
+    const Eigen::Vector3d d_omega_weld = omega_last - omega_T;
+    for (int k = 0; k < count; ++k) {
+      const int i = first + k;
+      const Eigen::Vector3d axis = w.axis_W.col(i), o = w.p_W_joint.col(i) - ref;
+      const Eigen::Vector3d d_omega = omega_last - w.twist_omega.col(i);
+      const Eigen::Vector3d dv_O = v_O_last - w.twist_v_O.col(i);
+      double term = f.dot(axis.cross(dv_O) + o.cross(axis).cross(d_omega)) +
+                    m_O.dot(axis.cross(d_omega)) +
+                    d_omega_weld.dot(axis.cross(P_a - w.p_W_joint.col(i)).cross(f));
+      if (a == 0) {
+        term += f_sum.dot(omega_T.cross(axis.cross(w.p_W_Tcom - w.p_W_joint.col(i))));
+      }
+      gradient[i] += coef * term;
+    }
+  }
+}
+
+// ---- The adjoint solve K [Z_u; Z_mu] = [U_bar; Lambda_bar] ----
+
+// residual = rhs - M Z (M's blocks: each arm's, the tool's mass and inertia).
+void subtract_inertia_times(const SpatialModel& model, const Scratch& w,
+                            const Scratch::MatrixX3& Z, Scratch::MatrixX3& residual) {
+  const int tool = model.num_joints();
+  for (int a = 0; a < model.num_arms(); ++a) {
+    const int first = model.joint_offset(a), na = model.num_joints(a);
+    residual.middleRows(first, na).noalias() -=
+        w.M.block(first, first, na, na) * Z.middleRows(first, na);
+  }
+  residual.middleRows<3>(tool) -= model.problem().tool.mass * Z.middleRows<3>(tool);
+  residual.middleRows<3>(tool + 3).noalias() -= w.I_W_tool * Z.middleRows<3>(tool + 3);
+}
+
+// The arm-0 route's factors (spatial_kernel.cpp): a particular solution of G Z_u = Lambda_bar,
+// the rest in the null space through the reduced inertia H, then G^T Z_mu = U_bar - M Z_u
+// from each arm's Jacobian and the tool's wrench balance.
+void solve_adjoint_arm0(const SpatialModel& model, Scratch& w) {
+  const int arms = model.num_arms(), tool = model.num_joints(), n0 = model.num_joints(0);
+  // Particular: arm 0 still; the tool then moves at -K_0^-1 Lambda_bar_0 = (-f_bar_0, 0)
+  // (Lambda_bar has no moment rows), and arm a >= 1 solves J_a qdot_a = Lambda_bar_a + K_a v_T.
+  w.Z_u.setZero();
+  w.Z_u.middleRows<3>(tool) = -w.Lambda_bar.middleRows<3>(0);
+  Eigen::Matrix<double, 6, 3> rhs;
+  for (int a = 1; a < arms; ++a) {
+    const int first = model.joint_offset(a), na = model.num_joints(a);
+    rhs.topRows<3>() = w.Lambda_bar.middleRows<3>(6 * a) - w.Lambda_bar.middleRows<3>(0);
+    rhs.bottomRows<3>().setZero();
+    if (na == 6) {
+      w.Z_u.middleRows<6>(first) = w.lu_last[a].solve(rhs);
+    } else {  // J_a = P R1^T Q1^T: qdot = Q1 R1^-T P^T b
+      const auto& qr = w.qr_last[a];
+      Eigen::Matrix<double, 6, 3> Pb = qr.colsPermutation().transpose() * rhs;
+      qr.matrixQR().topLeftCorner<6, 6>().triangularView<Eigen::Upper>().transpose().solveInPlace(Pb);
+      w.Z_u.middleRows(first, na).noalias() = w.Q_last[a].leftCols(6) * Pb;
+    }
+  }
+  // The null-space part: H eta = T^T (U_bar - M Z_p), T the map from (qdot_0, xi) to v.
+  w.residual = w.U_bar;
+  subtract_inertia_times(model, w, w.Z_u, w.residual);
+  auto eta = w.eta.topRows(w.reduced_dim);
+  eta.topRows(n0) = w.residual.topRows(n0);
+  eta.topRows(n0).noalias() += w.J_T0.transpose() * w.residual.middleRows<6>(tool);
+  int col = n0;
+  for (int a = 1; a < arms; ++a) {
+    const int first = model.joint_offset(a), na = model.num_joints(a), extra = na - 6;
+    eta.topRows(n0).noalias() += w.Y[a].transpose() * w.residual.middleRows(first, na);
+    if (extra > 0) {
+      eta.middleRows(col, extra).noalias() =
+          w.Q_last[a].rightCols(extra).transpose() * w.residual.middleRows(first, na);
+      col += extra;
+    }
+  }
+  w.llt.solveInPlace(eta);
+  w.Z_u.topRows(n0) += eta.topRows(n0);
+  w.Z_u.middleRows<6>(tool).noalias() += w.J_T0 * eta.topRows(n0);
+  col = n0;
+  for (int a = 1; a < arms; ++a) {
+    const int first = model.joint_offset(a), na = model.num_joints(a), extra = na - 6;
+    w.Z_u.middleRows(first, na).noalias() += w.Y[a] * eta.topRows(n0);
+    if (extra > 0) {
+      w.Z_u.middleRows(first, na).noalias() +=
+          w.Q_last[a].rightCols(extra) * eta.middleRows(col, extra);
+      col += extra;
+    }
+  }
+  // Multipliers: G^T Z_mu = rho = U_bar - M Z_u. Arm a >= 1: J_a^T mu_a = rho_a; the tool's
+  // rows: sum_a K_a^T mu_a = -rho_T, K_a^T (f, m) = (f, m + (P_a - p_Tcom) x f).
+  w.residual = w.U_bar;
+  subtract_inertia_times(model, w, w.Z_u, w.residual);
+  Eigen::Matrix<double, 6, 3> wrench = -w.residual.middleRows<6>(tool);
+  for (int a = 1; a < arms; ++a) {
+    const int first = model.joint_offset(a), na = model.num_joints(a);
+    auto mu = w.Z_mu.middleRows<6>(6 * a);
+    if (na == 6) {
+      mu = w.lu_last[a].transpose().solve(w.residual.middleRows<6>(first));
+    } else {  // mu = P R1^-1 Q1^T rho_a
+      const auto& qr = w.qr_last[a];
+      Eigen::Matrix<double, 6, 3> Qr = w.Q_last[a].leftCols(6).transpose() *
+                                       w.residual.middleRows(first, na);
+      qr.matrixQR().topLeftCorner<6, 6>().triangularView<Eigen::Upper>().solveInPlace(Qr);
+      mu = qr.colsPermutation() * Qr;
+    }
+    const Eigen::Vector3d d = w.p_W_last.col(a) - w.p_W_Tcom;
+    for (int c = 0; c < 3; ++c) {
+      wrench.block<3, 1>(0, c) -= mu.block<3, 1>(0, c);
+      wrench.block<3, 1>(3, c) -= mu.block<3, 1>(3, c) + d.cross(mu.block<3, 1>(0, c));
+    }
+  }
+  const Eigen::Vector3d d0 = w.p_W_last.col(0) - w.p_W_Tcom;
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::Vector3d f = wrench.block<3, 1>(0, c);
+    w.Z_mu.block<3, 1>(0, c) = f;
+    w.Z_mu.block<3, 1>(3, c) = wrench.block<3, 1>(3, c) - d0.cross(f);
+  }
+}
+
+// The general route's SVD G = U_G Sigma V^T (full row rank here): the least-norm particular
+// solution V Sigma^-1 U_G^T Lambda_bar, the null-space part through Z^T M Z, then
+// Z_mu = U_G Sigma^-1 V^T (U_bar - M Z_u).
+void solve_adjoint_general(const SpatialModel& model, Scratch& w) {
+  const int rank = 6 * model.num_arms();
+  const int free = static_cast<int>(w.svd.matrixV().cols()) - rank;
+  const auto V_range = w.svd.matrixV().leftCols(rank);
+  const auto V_null = w.svd.matrixV().rightCols(free);
+  const auto U_G = w.svd.matrixU().leftCols(rank);
+  const auto sigma_inverse = w.svd.singularValues().head(rank).cwiseInverse().asDiagonal();
+  w.weld_rows.noalias() = U_G.transpose() * w.Lambda_bar;
+  w.weld_rows = sigma_inverse * w.weld_rows;
+  w.Z_u.noalias() = V_range * w.weld_rows;
+  w.residual = w.U_bar;
+  subtract_inertia_times(model, w, w.Z_u, w.residual);
+  auto eta = w.eta.topRows(free);
+  eta.noalias() = V_null.transpose() * w.residual;
+  w.llt_general.solveInPlace(eta);
+  w.Z_u.noalias() += V_null * eta;
+  w.residual = w.U_bar;
+  subtract_inertia_times(model, w, w.Z_u, w.residual);
+  w.weld_rows.noalias() = V_range.transpose() * w.residual;
+  w.weld_rows = sigma_inverse * w.weld_rows;
+  w.Z_mu.noalias() = U_G * w.weld_rows;
+}
+
+// w_ii's gradient (module comment, (G2) and (G3)); false where S_F has lost rank.
+bool w_ii_gradient(const SpatialModel& model, Scratch& w, const SpatialEvaluation& out,
+                   SpatialGradient& gradient) {
+  const SpatialProblem& p = model.problem();
+  const int arms = model.num_arms();
+  Eigen::Matrix3d R;
+  if (!detail::thin_qr3(out.S_F, w.Q_prefix, R)) return false;
+  Eigen::Matrix3d cofactor;  // det(R) R^-T, column by column
+  cofactor.col(0) = R.col(1).cross(R.col(2));
+  cofactor.col(1) = R.col(2).cross(R.col(0));
+  cofactor.col(2) = R.col(0).cross(R.col(1));
+  w.W_bar.noalias() = w.Q_prefix * cofactor;
+
+  // U_bar and Lambda_bar; Q_b as prefix sums of W_bar over each arm.
+  w.U_bar.setZero();
+  w.Lambda_bar.setZero();
+  Eigen::VectorXd& dw = gradient.dw_ii_dq;
+  dw.setZero();
+  for (int a = 0; a < arms; ++a) {
+    const int first = model.joint_offset(a), count = model.num_joints(a);
+    const Eigen::Vector3d ref = model.base(a).p;
+    Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+    for (int k = 0; k < count; ++k) {
+      sum += w.W_bar.middleRows<3>(3 * (first + k));
+      w.Q_prefix.middleRows<3>(3 * (first + k)) = sum;
+    }
+    w.Lambda_bar.middleRows<3>(6 * a) = sum;
+    // Backward: suffix sums over the links b >= k of m_b Q_b and of the (G2) terms.
+    Eigen::Matrix3d S0 = Eigen::Matrix3d::Zero(), S1 = Eigen::Matrix3d::Zero();
+    Eigen::Matrix3d S4 = Eigen::Matrix3d::Zero(), S_cQ = Eigen::Matrix3d::Zero();
+    for (int k = count - 1; k >= 0; --k) {
+      const int i = first + k;
+      const double m = p.arms[a].links[k].mass;
+      const Eigen::Vector3d c = w.p_W_com.col(i) - ref, o = w.p_W_joint.col(i) - ref;
+      const Eigen::Vector3d axis = w.axis_W.col(i);
+      const Eigen::Matrix3d mQ = m * w.Q_prefix.middleRows<3>(3 * i);
+      double term = 0;
+      for (int col = 0; col < 3; ++col) {
+        const Eigen::Vector3d mQ_c = mQ.col(col), v_b = w.v_com[i].col(col);
+        S0.col(col) += mQ_c;
+        S1.col(col) += v_b.cross(mQ_c);
+        S4.col(col) += mQ_c.cross(c);
+        S_cQ.col(col) += c.cross(mQ_c);
+        // U_bar's row: sum_{b>=k} m_b (a x (c_b - o)) . Q_b
+        w.U_bar(i, col) = axis.dot(S_cQ.col(col) - o.cross(S0.col(col)));
+        const Eigen::Vector3d omega_i = w.omega[i].col(col);
+        const Eigen::Vector3d v_O_i = w.v_com[i].col(col) - omega_i.cross(c);
+        term += axis.dot(S1.col(col)) - axis.cross(v_O_i).dot(S0.col(col)) +
+                axis.cross(omega_i).dot(S4.col(col)) -
+                S0.col(col).dot(omega_i.cross(axis.cross(o)));
+      }
+      dw[i] += term;
+    }
+  }
+
+  // The adjoint, then (G3) column by column.
+  if (w.solved_by_arm0) {
+    solve_adjoint_arm0(model, w);
+  } else {
+    solve_adjoint_general(model, w);
+  }
+  double dw_ds = 0;
+  for (int col = 0; col < 3; ++col) {
+    dw_ds += add_impulse_map_bilinear(model, w, Eigen::Vector3d::Unit(col), w.Z_u.col(col), 1, dw);
+    add_inertia_bilinear(model, w, w.Z_u.col(col), w.U3.col(col), -1, dw);
+    add_weld_bilinear(model, w, w.Lambda3.col(col), w.Z_u.col(col), 1, dw);
+    add_weld_bilinear(model, w, w.Z_mu.col(col), w.U3.col(col), -1, dw);
+  }
+  gradient.dw_ii_ds = dw_ds;
+  return true;
+}
+
+}  // namespace
+
+SpatialGradient::SpatialGradient(const SpatialModel& model)
+    : dF_imp_dq(Eigen::VectorXd::Zero(model.num_joints())),
+      d_effective_mass_dq(Eigen::VectorXd::Zero(model.num_joints())),
+      dw_ii_dq(Eigen::VectorXd::Zero(model.num_joints())) {}
+
+const SpatialEvaluation& evaluate_with_gradient(const SpatialModel& model, SpatialData& data,
+                                                const Eigen::Ref<const Eigen::VectorXd>& q,
+                                                double s, SpatialGradient& gradient,
+                                                SpatialSolver solver) {
+  constexpr const char* kFunction = "sawopt::evaluate_with_gradient";
+  const auto check = [&](const char* name, Eigen::Index size) {
+    detail::check_size(kFunction, name, size, model.num_joints(), "the spatial model",
+                       "SpatialModel::num_joints()");
+  };
+  check("gradient.dF_imp_dq", gradient.dF_imp_dq.size());
+  check("gradient.d_effective_mass_dq", gradient.d_effective_mass_dq.size());
+  check("gradient.dw_ii_dq", gradient.dw_ii_dq.size());
+  const SpatialEvaluation& out = evaluate(model, data, q, s, solver);
+  gradient.dF_imp_dq.setZero();
+  gradient.d_effective_mass_dq.setZero();
+  gradient.dw_ii_dq.setZero();
+  gradient.dF_imp_ds = gradient.d_effective_mass_ds = gradient.dw_ii_ds = 0;
+  gradient.has_w_ii_gradient = false;
+  if (out.status != EvalStatus::ok) return out;
+
+  // (G1) with u = U n, lambda = Lambda n.
+  SpatialData::Scratch& w = data.scratch();
+  const Eigen::Vector3d& nW = model.n_W();
+  w.u.noalias() = w.U3 * nW;
+  w.lambda.noalias() = w.Lambda3 * nW;
+  Eigen::VectorXd& dnAn = gradient.d_effective_mass_dq;  // d(n^T A n)/dq first, scaled below
+  const double dnAn_ds = add_impulse_map_bilinear(model, w, nW, w.u, 2, dnAn);
+  add_inertia_quadratic(model, w, w.u, -1, dnAn);
+  add_weld_bilinear(model, w, w.lambda, w.u, 2, dnAn);
 
   // Chain rule: m_eff = 1 / nAn, F_imp = numerator / (nAn + c).
   const double dF_dnAn = -out.F_imp * out.F_imp / model.impulse_numerator();
@@ -121,6 +402,14 @@ const SpatialEvaluation& evaluate_with_gradient(const SpatialModel& model, Spati
   gradient.dF_imp_ds = dF_dnAn * dnAn_ds;
   gradient.d_effective_mass_dq = dm_dnAn * dnAn;  // (dnAn aliases d_effective_mass_dq)
   gradient.d_effective_mass_ds = dm_dnAn * dnAn_ds;
+
+  if (model.redundant_constraints() == 0) {
+    gradient.has_w_ii_gradient = w_ii_gradient(model, w, out, gradient);
+    if (!gradient.has_w_ii_gradient) {
+      gradient.dw_ii_dq.setZero();
+      gradient.dw_ii_ds = 0;
+    }
+  }
   return out;
 }
 

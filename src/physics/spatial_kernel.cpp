@@ -245,6 +245,19 @@ SpatialData::Scratch::Scratch(const SpatialModel& model)
   screw_v.resize(3, joints);
   twist_omega.resize(3, joints);
   twist_v_O.resize(3, joints);
+  u.resize(n);
+  u_plus.resize(n);
+  u_minus.resize(n);
+  lambda.resize(6 * arms);
+  W_bar.resize(3 * joints, 3);
+  Q_prefix.resize(3 * joints, 3);
+  U_bar.resize(n, 3);
+  Lambda_bar.resize(6 * arms, 3);
+  Z_u.resize(n, 3);
+  Z_mu.resize(6 * arms, 3);
+  residual.resize(n, 3);
+  eta.resize(std::max(reduced_dim, free_dim), 3);
+  weld_rows.resize(6 * arms, 3);
 }
 
 SpatialData::SpatialData(const SpatialModel& model)
@@ -670,6 +683,7 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
   assemble_inertia(model, w);
   Arm0Result arm0 = Arm0Result::not_applicable;
   if (solver == SpatialSolver::automatic && w.arm0_route_possible) arm0 = solve_arm0(model, w, out);
+  w.solved_by_arm0 = arm0 == Arm0Result::solved;
   if (arm0 == Arm0Result::singular) return fail(EvalStatus::singular);
   if (arm0 == Arm0Result::not_applicable && !solve_general(model, w, out)) {
     return fail(EvalStatus::singular);

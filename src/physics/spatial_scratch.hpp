@@ -69,8 +69,20 @@ struct SpatialData::Scratch {
   std::vector<Eigen::Matrix3d> v_com, omega;        ///< per link, per unit impulse
   MatrixX3 S_work;                                  ///< 3J x 3, for w_ii's Gram-Schmidt
 
-  // ---- Gradients: each link's twist (omega, v at the arm's base point) for u = U3 n ----
-  Eigen::Matrix3Xd twist_omega, twist_v_O;
+  // ---- Gradients ----
+  bool solved_by_arm0 = false;       ///< the last evaluate() took the arm-0 route
+  Eigen::Matrix3Xd twist_omega, twist_v_O;  ///< each link's twist (omega, v at the arm's base point)
+  Eigen::VectorXd u, u_plus, u_minus;       ///< (J+6): coordinate velocities (one column)
+  Eigen::VectorXd lambda;                   ///< 6N: weld impulses (one column)
+  MatrixX3 W_bar;     ///< 3J x 3: d w_ii / d S_F
+  MatrixX3 Q_prefix;  ///< 3J x 3: per link b, the sum of W_bar over the joints up to b
+  MatrixX3 U_bar;     ///< (J+6) x 3: w_ii's sensitivity to U3 (its explicit part)
+  MatrixX3 Lambda_bar;  ///< 6N x 3: w_ii's sensitivity to -Lambda3
+  MatrixX3 Z_u;       ///< (J+6) x 3: the adjoint's coordinate part
+  MatrixX3 Z_mu;      ///< 6N x 3: the adjoint's multiplier part
+  MatrixX3 residual;  ///< (J+6) x 3
+  MatrixX3 eta;       ///< max(reduced_dim, free_dim) x 3: the adjoint in the null space
+  MatrixX3 weld_rows; ///< 6N x 3
 
   Scratch(const SpatialModel& model);
 };
