@@ -17,6 +17,21 @@ inline void bump(std::atomic<unsigned long long>& counter) {
 }
 /// malloc-family calls so far.
 inline unsigned long long malloc_calls() { return g_malloc_calls.load(std::memory_order_relaxed); }
+
+/// Heap allocations per call of the code measured: `body(iters)` calls it `iters` times, and
+/// `count()` reads a running count of allocations (a benchmark that counts operator new
+/// apart passes the sum of both counters).
+template <class Body, class Count>
+double allocs_per_call(Body& body, long iters, Count count) {
+  const unsigned long long before = count();
+  body(iters);
+  return static_cast<double>(count() - before) / static_cast<double>(iters);
+}
+/// The same, counting malloc-family calls (the default operator new calls malloc).
+template <class Body>
+double allocs_per_call(Body& body, long iters) {
+  return allocs_per_call(body, iters, malloc_calls);
+}
 }  // namespace bench
 
 extern "C" {

@@ -292,12 +292,10 @@ using bench::stats;
 using bench::time_pair;
 using Clock = bench::Clock;
 
+// Every allocation: operator new's and malloc's (this binary's operator new does not call malloc).
 template <class F>
 double allocs_per_call(F& body, long iters) {
-  const AllocSnapshot a = AllocSnapshot::now();
-  body(iters);
-  const AllocSnapshot b = AllocSnapshot::now();
-  return static_cast<double>(b.total() - a.total()) / static_cast<double>(iters);
+  return bench::allocs_per_call(body, iters, [] { return AllocSnapshot::now().total(); });
 }
 
 double rel(double a, double b) {

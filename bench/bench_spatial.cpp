@@ -78,12 +78,7 @@ struct Row {
   double agreement = 0;  // largest relative difference of F_imp, m_eff, w_ii between routes
 };
 
-template <class F>
-double allocs_per_call(F& body, long iters) {
-  const unsigned long long before = bench::malloc_calls();
-  body(iters);
-  return static_cast<double>(bench::malloc_calls() - before) / static_cast<double>(iters);
-}
+using bench::allocs_per_call;
 
 Row measure(const Case& c, double seconds, int runs) {
   const sawopt::SpatialModel model(c.problem);
