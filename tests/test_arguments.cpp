@@ -21,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../fuzz/library_harness.hpp"
+#include "physics/check.hpp"
 #include "sawopt/error.hpp"
 #include "sawopt/evaluation.hpp"
 #include "sawopt/feasibility.hpp"
@@ -351,4 +352,17 @@ TEST_CASE("arguments: the library fuzz checks on seeded random bytes") {
   // The empty input decodes to a valid one-arm problem at its default posture.
   const sawopt::fuzz::LibraryOutcome empty = sawopt::fuzz::library_calls(nullptr, 0);
   CHECK(empty.model_built);
+}
+
+TEST_CASE("messages: a quoted name is escaped, and cut at a character's start after max_bytes") {
+  namespace detail = sawopt::detail;
+  CHECK(detail::quoted("arm \"a\"\n") == "\"arm \\\"a\\\"\\n\"");
+  // 52 bytes quoted: the usual cut (40) keeps the opening quote and 39 letters.
+  const std::string fifty(50, 'a');
+  CHECK(detail::quoted(fifty) == "\"" + std::string(39, 'a') + "...");
+  CHECK(detail::quoted(fifty, 81) == "\"" + fifty + "\"");
+  // 30 two-byte letters: byte 40 continues a letter, so the cut falls at 39, after 19 of them.
+  std::string accents;
+  for (int i = 0; i < 30; ++i) accents += "\xC3\xA9";
+  CHECK(detail::quoted(accents) == "\"" + accents.substr(0, 38) + "...");
 }

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "physics/check.hpp"
 #include "sawopt/error.hpp"
 #include "sawopt/evaluation.hpp"
 #include "sawopt/feasibility.hpp"
@@ -46,8 +47,10 @@ std::string count(std::size_t n, const char* noun) {
 }
 
 std::string number(double v) { return nlohmann::json(v).dump(); }
-std::string quoted(const std::string& s) {
-  return nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+// "arm/joint" as a message shows a name (detail::quoted), with room for both names at the
+// usual cut: the joint's name is what the message is about.
+std::string quoted_joint(const std::string& arm, const std::string& joint) {
+  return detail::quoted(arm + "/" + joint, 2 * detail::kQuotedLimit + 1);
 }
 
 // Everything that keeps `posture` from being a feasible start, one Diagnostic each, in the
@@ -70,7 +73,7 @@ std::vector<Diagnostic> posture_problems(const Model& model, const Posture& post
       const Interval& limits = spec.joints[k].limits;
       if (q < limits.lo - kBoundTolerance || q > limits.hi + kBoundTolerance) {
         out.push_back({file, "/joints/" + json_pointer_token(spec.name) + "/" + std::to_string(k),
-                       "joint " + quoted(spec.name + "/" + spec.joints[k].name) +
+                       "joint " + quoted_joint(spec.name, spec.joints[k].name) +
                            " is outside its limits [" + number(limits.lo) + ", " +
                            number(limits.hi) + "], got " + number(q)});
       }
@@ -110,7 +113,7 @@ std::vector<Diagnostic> posture_problems(const Model& model, const Posture& post
         const double rate = stroke.joint_rates[model.joint_offset(arm) + static_cast<int>(k)];
         if (!max_rate || std::abs(rate) <= *max_rate * (1 + kBoundTolerance)) continue;
         out.push_back({file, "/joints/" + json_pointer_token(spec.name) + "/" + std::to_string(k),
-                       "the stroke needs joint " + quoted(spec.name + "/" + spec.joints[k].name) +
+                       "the stroke needs joint " + quoted_joint(spec.name, spec.joints[k].name) +
                            " at " + number(std::abs(rate)) + " rad/s, above its max_rate " +
                            number(*max_rate) + " (least peak rate ratio " +
                            number(stroke.peak_rate_ratio) + ")"});
@@ -150,7 +153,7 @@ void run_spatial_validate(const ValidateOptions& o, const nlohmann::json& doc) {
       if (q < limits.lo - kBoundTolerance || q > limits.hi + kBoundTolerance) {
         bad.push_back({o.posture,
                        "/joints/" + json_pointer_token(spec.name) + "/" + std::to_string(k),
-                       "joint " + quoted(spec.name + "/" + spec.joints[k].name) +
+                       "joint " + quoted_joint(spec.name, spec.joints[k].name) +
                            " is outside its limits [" + number(limits.lo) + ", " +
                            number(limits.hi) + "], got " + number(q)});
       }

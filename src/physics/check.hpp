@@ -9,6 +9,7 @@
 //   "sawopt::evaluate: q[3] must be finite, got inf"
 
 #include <cmath>
+#include <cstddef>
 #include <string>
 
 #include <Eigen/Core>
@@ -35,9 +36,13 @@ namespace sawopt::detail {
 /// The shortest text that reads back as `value`: "nan", "inf", "-inf", "0.25", "1e+300".
 std::string format_number(double value);
 
+/// Longest quoted name a message shows, in bytes, before it is cut and "..." appended.
+inline constexpr std::size_t kQuotedLimit = 40;
+
 /// A name as a JSON string literal for a message: quotes, escapes (so that the message stays
-/// one line), invalid UTF-8 replaced by U+FFFD, cut after about 40 bytes with "...".
-std::string quoted(const std::string& s);
+/// one line), invalid UTF-8 replaced by U+FFFD, cut after about `max_bytes` bytes (at a
+/// character's start) with "...".
+std::string quoted(const std::string& s, std::size_t max_bytes = kQuotedLimit);
 
 /// `actual` == `expected`, or ArgumentError: "FUNCTION: NAME has ACTUAL UNIT, OWNER needs
 /// EXPECTED (SOURCE)", e.g. owner "the model", source "Model::num_joints()".

@@ -77,12 +77,9 @@ InputError::InputError(std::string file, std::string pointer, std::string messag
 
 namespace detail {
 
-/// Longest name shown in a message, in bytes, before it is cut and "..." appended.
-constexpr std::size_t kShowLimit = 40;
-
 // A name as a JSON string literal (quotes, escapes, invalid UTF-8 replaced by U+FFFD), cut
-// after about kShowLimit bytes like every value a message shows.
-std::string quoted(const std::string& s) {
+// after about max_bytes bytes like every value a message shows.
+std::string quoted(const std::string& s, std::size_t max_bytes) {
   std::string out = "\"";
   for (std::size_t i = 0; i < s.size();) {
     const auto c = static_cast<unsigned char>(s[i]);
@@ -120,8 +117,8 @@ std::string quoted(const std::string& s) {
     }
   }
   out += '"';
-  if (out.size() > kShowLimit) {
-    std::size_t n = kShowLimit;
+  if (out.size() > max_bytes) {
+    std::size_t n = max_bytes;
     while (n > 0 && (static_cast<unsigned char>(out[n]) & 0xC0) == 0x80) --n;
     out.resize(n);
     out += "...";
