@@ -9,11 +9,9 @@
 
 #include <doctest/doctest.h>
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -24,6 +22,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_run.hpp"
 #include "test_files.hpp"
 
 #include "../fuzz/harness.hpp"
@@ -34,14 +33,10 @@
 #ifndef SAWOPT_SOURCE_DIR
 #define SAWOPT_SOURCE_DIR "."
 #endif
-#ifndef SAWOPT_CLI
-#define SAWOPT_CLI "sawopt"
-#endif
 
 namespace {
 
 using sawopt::test::read_text;
-using sawopt::test::shell_quote;
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -71,30 +66,12 @@ const fs::path& scratch() {
   return dir;
 }
 
-struct Run {
-  int status = -1;   // raw std::system status
-  int code = -1;     // exit code, or -1 if killed by a signal
-  std::string out, err;
-};
+using Run = sawopt::test::CliRun;
 
+// The command under `timeout`, from the scratch copy; a crash is the caller's to judge.
 Run run(const std::vector<std::string>& args) {
-  static std::atomic<int> counter{0};
-  const fs::path dir = fs::temp_directory_path() /
-                       ("sawopt-test-bad-run-" + std::to_string(::getpid()) + "-" +
-                        std::to_string(counter++));
-  fs::create_directories(dir);
-  std::string cmd = "cd " + shell_quote(scratch().string()) + " && timeout -k 5 " +
-                    std::to_string(kTimeoutSeconds) + " " + shell_quote(SAWOPT_CLI);
-  for (const auto& a : args) cmd += " " + shell_quote(a);
-  cmd += " >" + shell_quote((dir / "stdout").string()) + " 2>" +
-         shell_quote((dir / "stderr").string()) + " </dev/null";
-  Run r;
-  r.status = std::system(cmd.c_str());
-  if (r.status != -1 && WIFEXITED(r.status)) r.code = WEXITSTATUS(r.status);
-  r.out = read_text(dir / "stdout");
-  r.err = read_text(dir / "stderr");
-  fs::remove_all(dir);
-  return r;
+  return sawopt::test::run_cli_unchecked(
+      args, scratch(), "timeout -k 5 " + std::to_string(kTimeoutSeconds) + " ");
 }
 
 std::string describe(const std::vector<std::string>& args) {

@@ -6,11 +6,9 @@
 #include <doctest/doctest.h>
 
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -22,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_run.hpp"
 #include "test_files.hpp"
 
 #include "sawopt/evaluation.hpp"
@@ -35,9 +34,6 @@
 #ifndef SAWOPT_SOURCE_DIR
 #define SAWOPT_SOURCE_DIR "."
 #endif
-#ifndef SAWOPT_CLI
-#define SAWOPT_CLI "sawopt"
-#endif
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -46,60 +42,21 @@ namespace {
 
 using sawopt::test::read_text;
 using sawopt::test::write_text;
-using sawopt::test::shell_quote;
 
 const fs::path kSource = SAWOPT_SOURCE_DIR;
 const std::string kUsageHint = "Run with --help for more information.\n";
 
-// A fresh directory per call, under the system's temporary directory, removed at exit.
-fs::path temp_dir() {
-  static std::atomic<int> counter{0};
-  static const fs::path root = [] {
-    fs::path r = fs::temp_directory_path() / ("sawopt-test-cli-" + std::to_string(::getpid()));
-    fs::remove_all(r);
-    fs::create_directories(r);
-    return r;
-  }();
-  static const struct Cleanup {
-    ~Cleanup() {
-      std::error_code ec;
-      fs::permissions(root, fs::perms::owner_all, fs::perm_options::add, ec);
-      for (auto& e : fs::recursive_directory_iterator(root, ec)) {
-        fs::permissions(e.path(), fs::perms::owner_all, fs::perm_options::add, ec);
-      }
-      fs::remove_all(root, ec);
-    }
-  } cleanup;
-  (void)cleanup;
-  fs::path d = root / std::to_string(counter++);
-  fs::create_directories(d);
-  return d;
-}
+using sawopt::test::temp_dir;
 
 json read_json(const fs::path& p) { return json::parse(read_text(p)); }
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
+using Run = sawopt::test::CliRun;
 
 // Runs sawopt with `args` in `cwd` (the source directory by default), after `prefix` (a
 // command that runs it, e.g. as another user).
 Run run(const std::vector<std::string>& args, const fs::path& cwd = kSource,
         const std::string& prefix = "") {
-  const fs::path dir = temp_dir();
-  std::string cmd = "cd " + shell_quote(cwd.string()) + " && " + prefix + shell_quote(SAWOPT_CLI);
-  for (const auto& a : args) cmd += " " + shell_quote(a);
-  cmd += " >" + shell_quote((dir / "stdout").string()) + " 2>" +
-         shell_quote((dir / "stderr").string()) + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  Run r;
-  REQUIRE(status != -1);
-  REQUIRE(WIFEXITED(status));  // a signal (a crash) is never acceptable
-  r.code = WEXITSTATUS(status);
-  r.out = read_text(dir / "stdout");
-  r.err = read_text(dir / "stderr");
-  return r;
+  return sawopt::test::run_cli(args, cwd, prefix);
 }
 
 std::set<std::string> listing(const fs::path& dir) {

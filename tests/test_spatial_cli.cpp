@@ -5,10 +5,7 @@
 
 #include <doctest/doctest.h>
 
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -17,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "reference/spatial_random.hpp"
+#include "cli_run.hpp"
 #include "test_files.hpp"
 
 #include "sawopt/evaluation.hpp"
@@ -29,61 +27,23 @@
 #ifndef SAWOPT_SOURCE_DIR
 #define SAWOPT_SOURCE_DIR "."
 #endif
-#ifndef SAWOPT_CLI
-#define SAWOPT_CLI "sawopt"
-#endif
 
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 using sawopt::test::read_text;
-using sawopt::test::shell_quote;
 using sawopt::test::write_text;
 namespace ref = sawopt::reference;
 
 const fs::path kSource = SAWOPT_SOURCE_DIR;
 
-fs::path temp_dir() {
-  static std::atomic<int> counter{0};
-  static const fs::path root = [] {
-    fs::path r =
-        fs::temp_directory_path() / ("sawopt-test-spatial-cli-" + std::to_string(::getpid()));
-    fs::remove_all(r);
-    fs::create_directories(r);
-    return r;
-  }();
-  static const struct Cleanup {
-    ~Cleanup() {
-      std::error_code ec;
-      fs::remove_all(root, ec);
-    }
-  } cleanup;
-  (void)cleanup;
-  fs::path d = root / std::to_string(counter++);
-  fs::create_directories(d);
-  return d;
-}
+using sawopt::test::temp_dir;
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
+using Run = sawopt::test::CliRun;
 
 Run run(const std::vector<std::string>& args, const fs::path& cwd) {
-  const fs::path dir = temp_dir();
-  std::string cmd = "cd " + shell_quote(cwd.string()) + " && " + shell_quote(SAWOPT_CLI);
-  for (const auto& a : args) cmd += " " + shell_quote(a);
-  cmd += " >" + shell_quote((dir / "stdout").string()) + " 2>" +
-         shell_quote((dir / "stderr").string()) + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  Run r;
-  REQUIRE(status != -1);
-  REQUIRE(WIFEXITED(status));
-  r.code = WEXITSTATUS(status);
-  r.out = read_text(dir / "stdout");
-  r.err = read_text(dir / "stderr");
-  return r;
+  return sawopt::test::run_cli(args, cwd);
 }
 
 // The paper's dual-arm problem written in space, with its bundled posture, in a fresh

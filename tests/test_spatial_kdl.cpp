@@ -55,6 +55,7 @@
 #include "sawopt/posture.hpp"
 #include "sawopt/problem_io.hpp"
 #include "sawopt/spatial.hpp"
+#include "test_saw.hpp"
 #include "tolerance.hpp"
 #include "sawopt/urdf.hpp"
 
@@ -487,19 +488,8 @@ TEST_CASE("spatial kdl: a UR5e from its URDF, holding a saw, agrees with KDL") {
   overrides["elbow_joint"].armature = 0.15;
   overrides["wrist_2_joint"].armature = 0.04;
   const sawopt::Pose tool0_in_T{{-0.04, 0.01, 0.02}, {0.2, -0.1, 0.5}};
-  SpatialProblem p;
-  p.name = "ur5e-saw";
-  p.arms.push_back(sawopt::load_urdf_arm(file, "base_link", "tool0", overrides, tool0_in_T));
-  p.arms[0].base = {{0.2, -0.1, 0.3}, {0.1, -0.2, 0.4}};
-  p.tool.name = "saw";
-  p.tool.mass = 0.8;
-  p.tool.p_Tcom = {0.1, 0.01, -0.02};
-  p.tool.inertia = {0.004, 0.0002, 0, 0.006, 0, 0.007};
-  p.tool.p_T_blade_from = {0.05, 0, 0};
-  p.tool.p_T_blade_to = {0.35, 0, 0.01};
-  p.task.n_W = Vector3d(0.3, -1, 0.2).normalized();
-  p.task.speed = 1.2;
-  p.task.restitution = 0.1;
+  SpatialProblem p = sawopt::test::holding_test_saw(
+      sawopt::load_urdf_arm(file, "base_link", "tool0", overrides, tool0_in_T), "ur5e-saw");
   p.task.chip = sawopt::SpatialChip{0.01, Vector3d(0, 0.6, 0.8), {0.02, 0.03, -0.01}};
   const SpatialModel model(p);
   SpatialData data(model);

@@ -7,12 +7,8 @@
 // close again from perturbed postures; and the sourced numbers (de Leva's masses, the
 // PUMA 560's reflected rotor inertias) are what the files carry.
 
-#include <sys/wait.h>
-
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <random>
@@ -22,6 +18,8 @@
 #include <doctest/doctest.h>
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
+
+#include "cli_run.hpp"
 
 #include "sawopt/evaluation.hpp"
 #include "sawopt/posture.hpp"
@@ -33,9 +31,6 @@
 #ifndef SAWOPT_SOURCE_DIR
 #define SAWOPT_SOURCE_DIR "."
 #endif
-#ifndef SAWOPT_CLI
-#define SAWOPT_CLI "sawopt"
-#endif
 
 namespace {
 
@@ -45,6 +40,7 @@ using sawopt::EvalStatus;
 using sawopt::SpatialData;
 using sawopt::SpatialEvaluation;
 using sawopt::SpatialModel;
+using sawopt::test::run_cli;
 
 const fs::path kProblems = fs::path(SAWOPT_SOURCE_DIR) / "problems";
 
@@ -85,26 +81,6 @@ bool within_limits(const SpatialModel& model, const Eigen::VectorXd& q) {
     }
   }
   return true;
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-// Runs the `sawopt` command; returns its exit code and stdout.
-std::pair<int, std::string> run(const std::string& args) {
-  const std::string cmd = shell_quote(SAWOPT_CLI) + " " + args + " 2>/dev/null";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  std::string out;
-  std::array<char, 4096> buffer{};
-  for (std::size_t n; (n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0;) {
-    out.append(buffer.data(), n);
-  }
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
 }  // namespace
@@ -155,14 +131,14 @@ TEST_CASE("spatial problems: each bundled version-2 problem evaluates at its pos
       CHECK(e.p_WC.z() > 0.2);
     }
     // The command says the same.
-    const auto [code, out] = run("validate " + shell_quote(b.problem.string()) + " --posture " +
-                                 shell_quote(b.posture.string()));
-    CHECK(code == 0);
-    CHECK(out.find("a feasible posture that closes") != std::string::npos);
-    const auto [ecode, eout] = run("evaluate " + shell_quote(b.problem.string()) + " --posture " +
-                                   shell_quote(b.posture.string()));
-    REQUIRE(ecode == 0);
-    const json doc = json::parse(eout);
+    const auto validated =
+        run_cli({"validate", b.problem.string(), "--posture", b.posture.string()}, kProblems);
+    CHECK(validated.code == 0);
+    CHECK(validated.out.find("a feasible posture that closes") != std::string::npos);
+    const auto evaluated =
+        run_cli({"evaluate", b.problem.string(), "--posture", b.posture.string()}, kProblems);
+    REQUIRE(evaluated.code == 0);
+    const json doc = json::parse(evaluated.out);
     CHECK(doc.at("F_imp").get<double>() == doctest::Approx(e.F_imp).epsilon(1e-12));
     CHECK(doc.at("feasible") == true);
     CHECK(doc.at("violations").empty());

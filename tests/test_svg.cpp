@@ -12,7 +12,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -28,6 +27,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "cli_run.hpp"
 #include "test_files.hpp"
 
 #include "sawopt/error.hpp"
@@ -45,9 +45,6 @@
 #ifndef SAWOPT_SOURCE_DIR
 #define SAWOPT_SOURCE_DIR "."
 #endif
-#ifndef SAWOPT_CLI
-#define SAWOPT_CLI "sawopt"
-#endif
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -61,25 +58,7 @@ using sawopt::test::shell_quote;
 
 const fs::path kSource = SAWOPT_SOURCE_DIR;
 
-fs::path temp_dir() {
-  static std::atomic<int> counter{0};
-  static const fs::path root = [] {
-    fs::path r = fs::temp_directory_path() / ("sawopt-test-svg-" + std::to_string(::getpid()));
-    fs::remove_all(r);
-    fs::create_directories(r);
-    return r;
-  }();
-  static const struct Cleanup {
-    ~Cleanup() {
-      std::error_code ec;
-      fs::remove_all(root, ec);
-    }
-  } cleanup;
-  (void)cleanup;
-  fs::path d = root / std::to_string(counter++);
-  fs::create_directories(d);
-  return d;
-}
+using sawopt::test::temp_dir;
 
 int shell(const std::string& cmd) {
   const int status = std::system(cmd.c_str());

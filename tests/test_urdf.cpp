@@ -20,6 +20,8 @@
 #include "sawopt/spatial.hpp"
 #include "sawopt/urdf.hpp"
 
+#include "test_saw.hpp"
+
 #ifndef SAWOPT_SOURCE_DIR
 #define SAWOPT_SOURCE_DIR "."
 #endif
@@ -230,20 +232,7 @@ SpatialArm hand_merged_chain(const Isometry3d& X_T_tcp) {
 }
 
 sawopt::SpatialProblem with_tool(SpatialArm arm) {
-  sawopt::SpatialProblem p;
-  p.name = "urdf-test";
-  arm.base = Pose{{0.2, -0.1, 0.3}, {0.1, -0.2, 0.4}};
-  p.arms = {std::move(arm)};
-  p.tool.name = "saw";
-  p.tool.mass = 0.8;
-  p.tool.p_Tcom = {0.1, 0.01, -0.02};
-  p.tool.inertia = {0.004, 0.0002, 0, 0.006, 0, 0.007};
-  p.tool.p_T_blade_from = {0.05, 0, 0};
-  p.tool.p_T_blade_to = {0.35, 0, 0.01};
-  p.task.n_W = Vector3d(0.3, -1, 0.2).normalized();
-  p.task.speed = 1.2;
-  p.task.restitution = 0.1;
-  return p;
+  return sawopt::test::holding_test_saw(std::move(arm), "urdf-test");
 }
 
 }  // namespace
