@@ -9,7 +9,10 @@
 #   SAWOPT_BUILD_DIR  build directory (default: build; the others get -asan, -tsan, -fuzz)
 #   SAWOPT_JOBS       parallel build jobs (default: 2)
 #   SAWOPT_QUICK=1    stop after stage 1 (the whole suite in Release), for a quick check
-# Most of the time goes into compiling the four builds.
+# Most of the time goes into compiling the four builds. Measured on 2 cores: stage 2 spends
+# about 12 of its 14 minutes compiling (the ASan + UBSan build of the library, the CLI and
+# the test suite took 25 CPU-minutes) and about 2 running the suite; stage 4 spends most of
+# its time building, and 20 s per target fuzzing.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -44,10 +47,23 @@ cmake --build "${build_dir}-asan" -j"$jobs"
 # shared fixture, e.g. the fronts several cases check, under ASan, several times over),
 # then the other CTest tests (the planner example; the install test is not
 # built with sanitizers).
+# Four optimizer cases are left out here; stage 1 runs them in Release. They are full
+# front solves repeated to check budgets and statistics (the points asked for at 8 and 25
+# points on both paper problems; refinement's cost in hypervolume at the default budgets;
+# the w_ii anchor against 20000 samples; the same front at 1, 2 and 4 threads), 44 of the
+# suite's 140 s under ASan, and they reach no code that the other optimizer cases do not
+# run here: each of those solves too, with the NLopt stages in two threads (the default).
+# The randomized cases keep their full draw counts: they cost about 10 s here, and random
+# inputs are where a sanitizer finds what a fixed case does not.
+# (doctest splits its filters at commas: a name with a comma is given up to it, with *.)
+asan_excluded='optimizer: the front holds the points asked for'
+asan_excluded+=',optimizer: at the default budgets*'
+asan_excluded+=',optimizer: no feasible posture with w_ii = 0 has more F_imp than the w_ii anchor'
+asan_excluded+=',optimizer: the same seed gives bitwise the same front*'
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0"
-"${build_dir}-asan/tests/sawopt_tests"
+"${build_dir}-asan/tests/sawopt_tests" --test-case-exclude="$asan_excluded"
 ctest --test-dir "${build_dir}-asan" --output-on-failure -R '^(example|install)\.'
 unset ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS
 
