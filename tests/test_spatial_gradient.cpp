@@ -1,9 +1,9 @@
 // Exact gradients of the spatial evaluation (spatial_gradient.hpp: F_imp, the effective mass,
-// w_ii) against central finite
-// differences of evaluate(): for one arm along every joint angle, for closed chains along
-// random directions that keep the chain closed (the null space of the closure's Jacobian,
-// built here from the evaluation's joint axes and origins), and along the blade fraction;
-// with both solver routes, massless links, armature and chips.
+// w_ii, every joint's force impulse) against central finite differences of evaluate(): for
+// one arm along every joint angle, for closed chains along random directions that keep the
+// chain closed (the null space of the closure's Jacobian, built here from the evaluation's
+// joint axes and origins), and along the blade fraction; with both solver routes, massless
+// links, armature and chips.
 
 #include <algorithm>
 #include <cmath>
@@ -48,12 +48,13 @@ Eigen::MatrixXd closure_jacobian(const SpatialModel& model, const SpatialEvaluat
 
 struct Values {
   double F_imp, effective_mass, w_ii;
+  Eigen::VectorXd joint_forces;  // joint_forces_W column by column
 };
 Values values_at(const SpatialModel& model, SpatialData& data, const Eigen::VectorXd& q, double s,
                  SpatialSolver solver) {
   const SpatialEvaluation& e = sawopt::evaluate(model, data, q, s, solver);
   REQUIRE(e.status == EvalStatus::ok);
-  return {e.F_imp, e.effective_mass, e.w_ii};
+  return {e.F_imp, e.effective_mass, e.w_ii, e.joint_forces_W.reshaped()};
 }
 
 // Central differences along direction t (in q) or along s; compares with the gradient.
@@ -71,6 +72,9 @@ int check_directions(const ref::SpatialRandomCase& c, SpatialSolver solver, std:
   const double F0 = e.F_imp, m0 = e.effective_mass, w0 = e.w_ii;
   // w_ii's gradient exists wherever the welds are independent (S_F of full rank is generic).
   CHECK(g.has_w_ii_gradient == (model.redundant_constraints() == 0));
+  Eigen::MatrixXd force_jacobian(3 * model.num_joints(), model.num_joints() + 1);
+  if (g.has_w_ii_gradient) sawopt::joint_forces_jacobian(model, data, force_jacobian);
+  const double force_scale = e.joint_forces_W.colwise().norm().maxCoeff();
 
   // Directions: every joint (one arm), or random closure-keeping ones.
   std::vector<Eigen::VectorXd> directions;
@@ -107,12 +111,17 @@ int check_directions(const ref::SpatialRandomCase& c, SpatialSolver solver, std:
     if (g.has_w_ii_gradient) {
       const double dw = (plus.w_ii - minus.w_ii) / (2 * h);
       CHECK(std::abs(g.dw_ii_dq.dot(t) - dw) <= 2e-6 * w0 + 1e-6 * std::abs(dw));
+      const Eigen::VectorXd d_forces = (plus.joint_forces - minus.joint_forces) / (2 * h);
+      const Eigen::VectorXd exact = force_jacobian.leftCols(model.num_joints()) * t;
+      CHECK((exact - d_forces).cwiseAbs().maxCoeff() <=
+            2e-6 * force_scale + 1e-6 * d_forces.cwiseAbs().maxCoeff());
     }
     ++compared;
   }
   // The blade fraction, away from its ends.
   const double s = std::clamp(c.s, 2 * h, 1 - 2 * h);
   sawopt::evaluate_with_gradient(model, data, c.q, s, g, solver);
+  if (g.has_w_ii_gradient) sawopt::joint_forces_jacobian(model, data, force_jacobian);
   const Values plus = values_at(model, probe, c.q, s + h, solver);
   const Values minus = values_at(model, probe, c.q, s - h, solver);
   const double dF = (plus.F_imp - minus.F_imp) / (2 * h);
@@ -122,6 +131,9 @@ int check_directions(const ref::SpatialRandomCase& c, SpatialSolver solver, std:
   if (g.has_w_ii_gradient) {
     const double dw = (plus.w_ii - minus.w_ii) / (2 * h);
     CHECK(std::abs(g.dw_ii_ds - dw) <= 2e-6 * w0 + 1e-6 * std::abs(dw));
+    const Eigen::VectorXd d_forces = (plus.joint_forces - minus.joint_forces) / (2 * h);
+    CHECK((force_jacobian.col(model.num_joints()) - d_forces).cwiseAbs().maxCoeff() <=
+          2e-6 * force_scale + 1e-6 * d_forces.cwiseAbs().maxCoeff());
   }
   return compared + 1;
 }
@@ -175,6 +187,71 @@ TEST_CASE("spatial gradient: zeros where the evaluation is not ok, and its argum
   CHECK(g.dF_imp_dq.cwiseAbs().maxCoeff() == 0);
   CHECK_THROWS_AS(sawopt::evaluate_with_gradient(model, data, Eigen::VectorXd::Zero(1), c.s, g),
                   sawopt::ArgumentError);
+  // Differentiating S_F needs an ok evaluation in data, and sizes that fit.
+  const int jn = model.num_joints();
+  Eigen::Matrix<double, Eigen::Dynamic, 3> dphi = Eigen::Matrix<double, Eigen::Dynamic, 3>::Ones(3 * jn, 3);
+  Eigen::VectorXd dphi_dq(jn);
+  double dphi_ds = 0;
+  Eigen::MatrixXd jacobian(3 * jn, jn + 1);
+  CHECK_THROWS_AS(sawopt::differentiate_S_F(model, data, dphi, dphi_dq, dphi_ds), sawopt::ArgumentError);
+  CHECK_THROWS_AS(sawopt::joint_forces_jacobian(model, data, jacobian), sawopt::ArgumentError);
+  REQUIRE(sawopt::evaluate(model, data, c.q, c.s).status == EvalStatus::ok);
+  Eigen::MatrixXd wrong_jacobian(3 * jn, jn);
+  CHECK_THROWS_AS(sawopt::joint_forces_jacobian(model, data, wrong_jacobian), sawopt::ArgumentError);
+  Eigen::VectorXd short_dq(jn - 1);
+  CHECK_THROWS_AS(sawopt::differentiate_S_F(model, data, dphi, short_dq, dphi_ds), sawopt::ArgumentError);
+  dphi(0, 0) = std::nan("");
+  CHECK_THROWS_AS(sawopt::differentiate_S_F(model, data, dphi, dphi_dq, dphi_ds), sawopt::ArgumentError);
+}
+
+TEST_CASE("spatial gradient: a linear function of S_F, differentiated, against finite differences") {
+  // phi = tr(C^T S_F) for a random C: the adjoint with a right-hand side unlike w_ii's.
+  std::mt19937_64 rng(4242);
+  ref::SpatialRandomOptions options;
+  options.min_arms = 2;
+  options.min_joints = 6;
+  std::normal_distribution<double> normal;
+  int compared = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    const ref::SpatialRandomCase c = ref::random_spatial_case(rng, options);
+    const SpatialModel model(c.problem);
+    if (model.redundant_constraints() != 0) continue;
+    SpatialData data(model), probe(model);
+    if (sawopt::evaluate(model, data, c.q, c.s).status != EvalStatus::ok) continue;
+    const int jn = model.num_joints();
+    Eigen::Matrix<double, Eigen::Dynamic, 3> C(3 * jn, 3);
+    for (Eigen::Index k = 0; k < C.size(); ++k) C.data()[k] = normal(rng);
+    Eigen::VectorXd dphi_dq(jn);
+    double dphi_ds = 0;
+    sawopt::differentiate_S_F(model, data, C, dphi_dq, dphi_ds);
+    const double h = 1e-6, s = std::clamp(c.s, 2 * h, 1 - 2 * h);
+    auto phi = [&](const Eigen::VectorXd& q, double s_at) {
+      const SpatialEvaluation& e = sawopt::evaluate(model, probe, q, s_at);
+      REQUIRE(e.status == EvalStatus::ok);
+      return (C.transpose() * e.S_F).trace();
+    };
+    const double scale = C.cwiseAbs().maxCoeff() * data.result.S_F.cwiseAbs().maxCoeff() * 3 * jn;
+    if (model.num_arms() == 1) {
+      for (int i = 0; i < jn; ++i) {
+        const Eigen::VectorXd t = Eigen::VectorXd::Unit(jn, i);
+        const double fd = (phi(c.q + h * t, c.s) - phi(c.q - h * t, c.s)) / (2 * h);
+        CHECK(std::abs(dphi_dq[i] - fd) <= 1e-6 * scale);
+      }
+    } else {
+      const Eigen::MatrixXd Cj = closure_jacobian(model, data.result);
+      Eigen::JacobiSVD<Eigen::MatrixXd> svd(Cj, Eigen::ComputeFullV);
+      const Eigen::VectorXd t = svd.matrixV().col(jn - 1);  // closure-keeping (jn > 6(N-1))
+      REQUIRE((Cj * t).norm() < 1e-9);
+      const double fd = (phi(c.q + h * t, c.s) - phi(c.q - h * t, c.s)) / (2 * h);
+      CHECK(std::abs(dphi_dq.dot(t) - fd) <= 1e-6 * scale);
+    }
+    sawopt::evaluate(model, data, c.q, s);
+    sawopt::differentiate_S_F(model, data, C, dphi_dq, dphi_ds);
+    const double fd_s = (phi(c.q, s + h) - phi(c.q, s - h)) / (2 * h);
+    CHECK(std::abs(dphi_ds - fd_s) <= 1e-6 * scale);
+    ++compared;
+  }
+  CHECK(compared >= 6);
 }
 
 }  // namespace

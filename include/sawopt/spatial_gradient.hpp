@@ -47,4 +47,24 @@ const SpatialEvaluation& evaluate_with_gradient(const SpatialModel& model, Spati
                                                 double s, SpatialGradient& gradient,
                                                 SpatialSolver solver = SpatialSolver::automatic);
 
+/// The gradient of any scalar function phi of S_F (3J x 3, per unit impulse at C), given
+/// dphi_dS_F (its derivative, S_F's layout), with respect to q (into dphi_dq, J entries) and
+/// s (into dphi_ds), at the posture data holds: call it after evaluate() (or
+/// evaluate_with_gradient()) returned status ok for (model, data). One adjoint solve and a
+/// fixed number of passes over the joints; allocates nothing. w_ii's gradient is the case
+/// dphi_dS_F = w_ii S_F (S_F^T S_F)^-1. Throws ArgumentError if data does not hold an ok
+/// evaluation of this model, if the model's welds are redundant (S_F is then a least-norm
+/// choice, see SpatialGradient::has_w_ii_gradient), or on a wrong size or a non-finite entry.
+void differentiate_S_F(const SpatialModel& model, SpatialData& data,
+                       const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3>>& dphi_dS_F,
+                       Eigen::Ref<Eigen::VectorXd> dphi_dq, double& dphi_ds);
+
+/// The Jacobian of every joint's force impulse (SpatialEvaluation::joint_forces_W read
+/// column by column: row 3 j + c is joint j's component c, in N s) with respect to (q, s):
+/// 3J x (J + 1), the last column d/ds. As differentiate_S_F(): after an ok evaluation, for
+/// models with independent welds, same errors; one adjoint solve per row (O(J^2) in all),
+/// no allocation.
+void joint_forces_jacobian(const SpatialModel& model, SpatialData& data,
+                           Eigen::Ref<Eigen::MatrixXd> jacobian);
+
 }  // namespace sawopt

@@ -47,6 +47,7 @@
 //     tr(U_bar^T dU) - tr(Lambda_bar^T dLambda) = tr(Z_u^T dB^T) - tr(Z_u^T dM U)
 //                                                + tr(Lambda^T dG Z_u) - tr(Z_mu^T dG U).    (G3)
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -286,25 +287,14 @@ void solve_adjoint_general(const SpatialModel& model, Scratch& w) {
   w.Z_mu.noalias() = U_G * w.weld_rows;
 }
 
-// w_ii's gradient (module comment, (G2) and (G3)); false where S_F has lost rank.
-bool w_ii_gradient(const SpatialModel& model, Scratch& w, const SpatialEvaluation& out,
-                   SpatialGradient& gradient) {
+// The gradient of a scalar function phi of S_F, given W_bar = dphi/dS_F in w.W_bar:
+// (G2) and (G3) added into dphi_dq (sized J); returns dphi/ds.
+double add_gradient_through_S_F(const SpatialModel& model, Scratch& w, Eigen::VectorXd& dphi_dq) {
   const SpatialProblem& p = model.problem();
-  const int arms = model.num_arms();
-  Eigen::Matrix3d R;
-  if (!detail::thin_qr3(out.S_F, w.Q_prefix, R)) return false;
-  Eigen::Matrix3d cofactor;  // det(R) R^-T, column by column
-  cofactor.col(0) = R.col(1).cross(R.col(2));
-  cofactor.col(1) = R.col(2).cross(R.col(0));
-  cofactor.col(2) = R.col(0).cross(R.col(1));
-  w.W_bar.noalias() = w.Q_prefix * cofactor;
-
   // U_bar and Lambda_bar; Q_b as prefix sums of W_bar over each arm.
   w.U_bar.setZero();
   w.Lambda_bar.setZero();
-  Eigen::VectorXd& dw = gradient.dw_ii_dq;
-  dw.setZero();
-  for (int a = 0; a < arms; ++a) {
+  for (int a = 0; a < model.num_arms(); ++a) {
     const int first = model.joint_offset(a), count = model.num_joints(a);
     const Eigen::Vector3d ref = model.base(a).p;
     Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
@@ -337,7 +327,7 @@ bool w_ii_gradient(const SpatialModel& model, Scratch& w, const SpatialEvaluatio
                 axis.cross(omega_i).dot(S4.col(col)) -
                 S0.col(col).dot(omega_i.cross(axis.cross(o)));
       }
-      dw[i] += term;
+      dphi_dq[i] += term;
     }
   }
 
@@ -347,15 +337,41 @@ bool w_ii_gradient(const SpatialModel& model, Scratch& w, const SpatialEvaluatio
   } else {
     solve_adjoint_general(model, w);
   }
-  double dw_ds = 0;
+  double dphi_ds = 0;
   for (int col = 0; col < 3; ++col) {
-    dw_ds += add_impulse_map_bilinear(model, w, Eigen::Vector3d::Unit(col), w.Z_u.col(col), 1, dw);
-    add_inertia_bilinear(model, w, w.Z_u.col(col), w.U3.col(col), -1, dw);
-    add_weld_bilinear(model, w, w.Lambda3.col(col), w.Z_u.col(col), 1, dw);
-    add_weld_bilinear(model, w, w.Z_mu.col(col), w.U3.col(col), -1, dw);
+    dphi_ds +=
+        add_impulse_map_bilinear(model, w, Eigen::Vector3d::Unit(col), w.Z_u.col(col), 1, dphi_dq);
+    add_inertia_bilinear(model, w, w.Z_u.col(col), w.U3.col(col), -1, dphi_dq);
+    add_weld_bilinear(model, w, w.Lambda3.col(col), w.Z_u.col(col), 1, dphi_dq);
+    add_weld_bilinear(model, w, w.Z_mu.col(col), w.U3.col(col), -1, dphi_dq);
   }
-  gradient.dw_ii_ds = dw_ds;
-  return true;
+  return dphi_ds;
+}
+
+// d(n^T A n)/dq into w.d_mobility by (G1); returns d(n^T A n)/ds.
+double mobility_gradient(const SpatialModel& model, Scratch& w) {
+  const Eigen::Vector3d& nW = model.n_W();
+  w.u.noalias() = w.U3 * nW;
+  w.lambda.noalias() = w.Lambda3 * nW;
+  w.d_mobility.setZero();
+  const double d_ds = add_impulse_map_bilinear(model, w, nW, w.u, 2, w.d_mobility);
+  add_inertia_quadratic(model, w, w.u, -1, w.d_mobility);
+  add_weld_bilinear(model, w, w.lambda, w.u, 2, w.d_mobility);
+  return d_ds;
+}
+
+// The argument checks shared by the functions that differentiate a finished evaluation.
+void check_evaluated(const char* function, const SpatialModel& model, SpatialData& data) {
+  if (!data.fits(model)) detail::throw_argument(function, "data was not built for this model");
+  if (data.result.status != EvalStatus::ok) {
+    detail::throw_argument(function, "the last evaluation in data is not ok (status " +
+                                         std::string(to_string(data.result.status)) + ")");
+  }
+  if (model.redundant_constraints() != 0) {
+    detail::throw_argument(function,
+                           "the model's welds are redundant: S_F is a least-norm choice whose "
+                           "derivative is not computed");
+  }
 }
 
 }  // namespace
@@ -385,32 +401,72 @@ const SpatialEvaluation& evaluate_with_gradient(const SpatialModel& model, Spati
   gradient.has_w_ii_gradient = false;
   if (out.status != EvalStatus::ok) return out;
 
-  // (G1) with u = U n, lambda = Lambda n.
+  // (G1), then the chain rule: m_eff = 1 / nAn, F_imp = numerator / (nAn + c).
   SpatialData::Scratch& w = data.scratch();
-  const Eigen::Vector3d& nW = model.n_W();
-  w.u.noalias() = w.U3 * nW;
-  w.lambda.noalias() = w.Lambda3 * nW;
-  Eigen::VectorXd& dnAn = gradient.d_effective_mass_dq;  // d(n^T A n)/dq first, scaled below
-  const double dnAn_ds = add_impulse_map_bilinear(model, w, nW, w.u, 2, dnAn);
-  add_inertia_quadratic(model, w, w.u, -1, dnAn);
-  add_weld_bilinear(model, w, w.lambda, w.u, 2, dnAn);
-
-  // Chain rule: m_eff = 1 / nAn, F_imp = numerator / (nAn + c).
+  const double dnAn_ds = mobility_gradient(model, w);
   const double dF_dnAn = -out.F_imp * out.F_imp / model.impulse_numerator();
   const double dm_dnAn = -out.effective_mass * out.effective_mass;
-  gradient.dF_imp_dq = dF_dnAn * dnAn;
+  gradient.dF_imp_dq = dF_dnAn * w.d_mobility;
   gradient.dF_imp_ds = dF_dnAn * dnAn_ds;
-  gradient.d_effective_mass_dq = dm_dnAn * dnAn;  // (dnAn aliases d_effective_mass_dq)
+  gradient.d_effective_mass_dq = dm_dnAn * w.d_mobility;
   gradient.d_effective_mass_ds = dm_dnAn * dnAn_ds;
 
-  if (model.redundant_constraints() == 0) {
-    gradient.has_w_ii_gradient = w_ii_gradient(model, w, out, gradient);
-    if (!gradient.has_w_ii_gradient) {
-      gradient.dw_ii_dq.setZero();
-      gradient.dw_ii_ds = 0;
-    }
+  // w_ii = |det R| for S_F = Q R: W_bar = Q cof(R) (module comment).
+  Eigen::Matrix3d R;
+  if (model.redundant_constraints() == 0 && detail::thin_qr3(out.S_F, w.Q_prefix, R)) {
+    Eigen::Matrix3d cofactor;  // det(R) R^-T, column by column
+    cofactor.col(0) = R.col(1).cross(R.col(2));
+    cofactor.col(1) = R.col(2).cross(R.col(0));
+    cofactor.col(2) = R.col(0).cross(R.col(1));
+    w.W_bar.noalias() = w.Q_prefix * cofactor;
+    gradient.dw_ii_ds = add_gradient_through_S_F(model, w, gradient.dw_ii_dq);
+    gradient.has_w_ii_gradient = true;
   }
   return out;
+}
+
+void differentiate_S_F(const SpatialModel& model, SpatialData& data,
+                       const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3>>& dphi_dS_F,
+                       Eigen::Ref<Eigen::VectorXd> dphi_dq, double& dphi_ds) {
+  constexpr const char* kFunction = "sawopt::differentiate_S_F";
+  check_evaluated(kFunction, model, data);
+  detail::check_size(kFunction, "dphi_dS_F rows", dphi_dS_F.rows(), 3 * model.num_joints(),
+                     "the spatial model", "3 SpatialModel::num_joints()");
+  if (!dphi_dS_F.allFinite()) detail::throw_argument(kFunction, "dphi_dS_F must be finite");
+  detail::check_size(kFunction, "dphi_dq", dphi_dq.size(), model.num_joints(),
+                     "the spatial model", "SpatialModel::num_joints()");
+  SpatialData::Scratch& w = data.scratch();
+  w.W_bar = dphi_dS_F;
+  w.phi_dq.setZero();
+  dphi_ds = add_gradient_through_S_F(model, w, w.phi_dq);
+  dphi_dq = w.phi_dq;
+}
+
+void joint_forces_jacobian(const SpatialModel& model, SpatialData& data,
+                           Eigen::Ref<Eigen::MatrixXd> jacobian) {
+  constexpr const char* kFunction = "sawopt::joint_forces_jacobian";
+  check_evaluated(kFunction, model, data);
+  const int jn = model.num_joints();
+  detail::check_size(kFunction, "jacobian rows", jacobian.rows(), 3 * jn, "the spatial model",
+                     "3 SpatialModel::num_joints()");
+  detail::check_size(kFunction, "jacobian columns", jacobian.cols(), jn + 1, "the spatial model",
+                     "SpatialModel::num_joints() + 1");
+  const SpatialEvaluation& out = data.result;
+  SpatialData::Scratch& w = data.scratch();
+  // F_j = S_F,j F_ext with F_ext = -F_imp n: dF_j = dS_F,j F_ext - (S_F,j n) dF_imp.
+  const double dnAn_ds = mobility_gradient(model, w);
+  const double dF_dnAn = -out.F_imp * out.F_imp / model.impulse_numerator();
+  const Eigen::Vector3d& nW = model.n_W();
+  w.W_bar.setZero();
+  for (int row = 0; row < 3 * jn; ++row) {
+    w.W_bar.row(row) = out.F_ext_W.transpose();  // phi = (S_F F_ext)_row, F_ext held
+    w.phi_dq.setZero();
+    const double ds = add_gradient_through_S_F(model, w, w.phi_dq);
+    w.W_bar.row(row).setZero();
+    const double along_n = out.S_F.row(row).dot(nW);
+    jacobian.row(row).head(jn) = w.phi_dq.transpose() - along_n * dF_dnAn * w.d_mobility.transpose();
+    jacobian(row, jn) = ds - along_n * dF_dnAn * dnAn_ds;
+  }
 }
 
 }  // namespace sawopt

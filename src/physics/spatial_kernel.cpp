@@ -249,6 +249,8 @@ SpatialData::Scratch::Scratch(const SpatialModel& model)
   u_plus.resize(n);
   u_minus.resize(n);
   lambda.resize(6 * arms);
+  d_mobility.resize(joints);
+  phi_dq.resize(joints);
   W_bar.resize(3 * joints, 3);
   Q_prefix.resize(3 * joints, 3);
   U_bar.resize(n, 3);

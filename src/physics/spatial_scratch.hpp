@@ -74,6 +74,7 @@ struct SpatialData::Scratch {
   Eigen::Matrix3Xd twist_omega, twist_v_O;  ///< each link's twist (omega, v at the arm's base point)
   Eigen::VectorXd u, u_plus, u_minus;       ///< (J+6): coordinate velocities (one column)
   Eigen::VectorXd lambda;                   ///< 6N: weld impulses (one column)
+  Eigen::VectorXd d_mobility, phi_dq;       ///< J: d(n^T A n)/dq; a gradient being built
   MatrixX3 W_bar;     ///< 3J x 3: d w_ii / d S_F
   MatrixX3 Q_prefix;  ///< 3J x 3: per link b, the sum of W_bar over the joints up to b
   MatrixX3 U_bar;     ///< (J+6) x 3: w_ii's sensitivity to U3 (its explicit part)
