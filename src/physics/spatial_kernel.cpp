@@ -63,40 +63,28 @@ constexpr double kMobilityTolerance = 1e-12;
 
 using detail::cross_matrix;
 
-// out.col(j) += x x M.col(j) for each of the 3 columns (row by row: x x m = (x1 m2 - x2 m1,
-// x2 m0 - x0 m2, x0 m1 - x1 m0)).
+// out.col(j) += x x M.col(j) for each of the 3 columns (x x m = (x1 m2 - x2 m1,
+// x2 m0 - x0 m2, x0 m1 - x1 m0)). Scalar loops: Eigen's row blocks of a 3 x 3 matrix are
+// strided and their assignment loops are not inlined.
 [[gnu::always_inline]] inline void add_cross(const Eigen::Vector3d& x, const Eigen::Matrix3d& M, Eigen::Matrix3d& out) {
-  out.row(0) += x[1] * M.row(2) - x[2] * M.row(1);
-  out.row(1) += x[2] * M.row(0) - x[0] * M.row(2);
-  out.row(2) += x[0] * M.row(1) - x[1] * M.row(0);
+  for (int j = 0; j < 3; ++j) {
+    out(0, j) += x[1] * M(2, j) - x[2] * M(1, j);
+    out(1, j) += x[2] * M(0, j) - x[0] * M(2, j);
+    out(2, j) += x[0] * M(1, j) - x[1] * M(0, j);
+  }
 }
 // out.col(j) += M.col(j) x x for each of the 3 columns.
 [[gnu::always_inline]] inline void add_cross(const Eigen::Matrix3d& M, const Eigen::Vector3d& x, Eigen::Matrix3d& out) {
-  out.row(0) -= x[1] * M.row(2) - x[2] * M.row(1);
-  out.row(1) -= x[2] * M.row(0) - x[0] * M.row(2);
-  out.row(2) -= x[0] * M.row(1) - x[1] * M.row(0);
+  for (int j = 0; j < 3; ++j) {
+    out(0, j) -= x[1] * M(2, j) - x[2] * M(1, j);
+    out(1, j) -= x[2] * M(0, j) - x[0] * M(2, j);
+    out(2, j) -= x[0] * M(1, j) - x[1] * M(0, j);
+  }
 }
 
 // Small dense solves written out: for the sizes here (6 to 20 unknowns, 3 to 8 right-hand
 // sides) the loops cost a fraction of Eigen's blocked triangular solvers.
-//
-// L L^T X = B in place, L the lower factor of an LLT.
-template <typename Factor, typename Rhs>
-void cholesky_solve_in_place(const Factor& L, Rhs& B) {
-  const Eigen::Index n = L.rows();
-  for (Eigen::Index c = 0; c < B.cols(); ++c) {
-    for (Eigen::Index i = 0; i < n; ++i) {
-      double v = B(i, c);
-      for (Eigen::Index k = 0; k < i; ++k) v -= L(i, k) * B(k, c);
-      B(i, c) = v / L(i, i);
-    }
-    for (Eigen::Index i = n - 1; i >= 0; --i) {
-      double v = B(i, c);
-      for (Eigen::Index k = i + 1; k < n; ++k) v -= L(k, i) * B(k, c);
-      B(i, c) = v / L(i, i);
-    }
-  }
-}
+using detail::cholesky_solve_in_place;
 
 // J X = B (X = P^-1-permuted B, then unit-lower and upper substitution) from a 6 x 6
 // PartialPivLU of J; `X` may not alias `B`.
@@ -147,6 +135,27 @@ bool factor_reduced_inertia(Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::Matri
   const double largest = pivots.maxCoeff();
   return largest > 0 && pivots.minCoeff() > kReducedInertiaTolerance * largest;
 }
+template <typename MatrixH>
+bool factor_reduced_inertia(detail::SmallLLT& llt, const Eigen::MatrixBase<MatrixH>& H) {
+  if (!llt.compute(H)) return false;
+  const auto pivots = llt.matrixLLT().diagonal().cwiseAbs2();
+  const double largest = pivots.maxCoeff();
+  return largest > 0 && pivots.minCoeff() > kReducedInertiaTolerance * largest;
+}
+
+// The angle of a rotation R, in [0, pi]: 2 atan2(|vee(R - R^T)|, 1 + tr R), since
+// |vee(R - R^T)| = 2 sin(angle) and 1 + tr R = 2 (1 + cos(angle)) (tan(angle / 2) = sin /
+// (1 + cos)), which is the quaternion's 2 atan2(|v|, |w|) without forming it, and accurate to
+// round-off near 0. Both arguments lose digits as the angle nears pi, so past 2 pi / 3
+// (1 + tr R <= 1) Eigen::AngleAxisd decides.
+double rotation_angle(const Eigen::Matrix3d& R) {
+  const double one_plus_trace = 1 + R.trace();
+  if (one_plus_trace > 1) {
+    const Eigen::Vector3d vee(R(2, 1) - R(1, 2), R(0, 2) - R(2, 0), R(1, 0) - R(0, 1));
+    return 2 * std::atan2(vee.norm(), one_plus_trace);
+  }
+  return Eigen::AngleAxisd(R).angle();
+}
 
 bool arm0_route_possible(const SpatialModel& model) {
   if (model.redundant_constraints() != 0) return false;
@@ -188,6 +197,9 @@ SpatialData::Scratch::Scratch(const SpatialModel& model)
       reduced_dim(arm0_reduced_dim(model)),
       llt(reduced_dim) {
   const int joints = model.num_joints(), arms = model.num_arms(), n = joints + 6;
+  six_joint_arms = arm0_route_possible && model.num_joints(0) == 6 && reduced_dim == 6;
+  for (int a = 1; six_joint_arms && a < arms; ++a) six_joint_arms = model.num_joints(a) == 6;
+  I_tool_inverse_T = model.tool_inertia().inverse();  // positive definite by validation
   R_W_link.resize(joints);
   I_W_link.resize(joints);
   p_W_joint.resize(3, joints);
@@ -445,11 +457,91 @@ void point_jacobian(const SpatialModel& model, const Scratch& w, int arm,
 
 enum class Arm0Result { solved, singular, not_applicable };
 
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using Matrix63 = Eigen::Matrix<double, 6, 3>;
+
+// The arm-0 route where every arm has six joints (the usual robot cell): the same equations
+// as solve_arm0 below, every size fixed at six, so that Eigen unrolls the products. The
+// scratch's dynamic buffers are written through fixed-size maps of their storage (J_T0,
+// J_last, J_0_at, Y, H, llt), so that they hold what solve_arm0 would leave in them.
+Arm0Result solve_arm0_six(const SpatialModel& model, Scratch& w, SpatialEvaluation& out) {
+  const int arms = model.num_arms(), tool = model.num_joints();
+  const double m_T = model.problem().tool.mass;
+
+  for (int a = 1; a < arms; ++a) {
+    const Eigen::Vector3d P = w.p_W_last.col(a);
+    Eigen::Map<Matrix6d> J_a(w.J_last[a].data()), J_0_at_P(w.J_0_at[a].data()), Y(w.Y[a].data());
+    point_jacobian(model, w, a, P, J_a);
+    point_jacobian(model, w, 0, P, J_0_at_P);
+    auto& lu = w.lu_last[a];
+    lu.compute(J_a);
+    // (The pivots' spread as the rank test, as in solve_arm0.)
+    const auto pivots = lu.matrixLU().diagonal().cwiseAbs();
+    if (!(pivots.minCoeff() > detail::kWeldRankTolerance * pivots.maxCoeff())) {
+      return Arm0Result::not_applicable;
+    }
+    lu_solve(lu, J_0_at_P, Y);
+  }
+
+  // H = M_0 + J_T0^T M_T J_T0 + sum_a Y_a^T M_a Y_a, M_T = blkdiag(m_T I, I_T_W).
+  Eigen::Map<Matrix6d> J_T0(w.J_T0.data()), H(w.H.data());
+  point_jacobian(model, w, 0, w.p_W_Tcom, J_T0);
+  const auto J_v = J_T0.topRows<3>(), J_omega = J_T0.bottomRows<3>();
+  const Eigen::Matrix<double, 3, 6> IJ_omega = w.I_W_tool * J_omega;
+  H = w.M.topLeftCorner<6, 6>();
+  H.noalias() += m_T * (J_v.transpose() * J_v);
+  H.noalias() += J_omega.transpose() * IJ_omega;
+  for (int a = 1; a < arms; ++a) {
+    const int first = model.joint_offset(a);
+    const Eigen::Map<const Matrix6d> Y(w.Y[a].data());
+    const Matrix6d MY = w.M.block<6, 6>(first, first) * Y;
+    H.noalias() += Y.transpose() * MY;
+  }
+  if (!factor_reduced_inertia(w.llt, H)) return Arm0Result::singular;
+
+  // Motion per unit impulse at C: H X = J_C0^T, then every arm's rates and the tool's twist.
+  const Eigen::Vector3d p_WC = w.p_W_Tcom + w.r_C;
+  Matrix63 X;
+  for (int k = 0; k < 6; ++k) {
+    X.row(k) = w.axis_W.col(k).cross(p_WC - w.p_W_joint.col(k)).transpose();
+  }
+  cholesky_solve_in_place(Eigen::Map<const Matrix6d>(w.llt.matrixLLT().data()), X);
+  w.U3.topRows<6>() = X;
+  w.U3.middleRows<6>(tool).noalias() = J_T0 * X;
+  for (int a = 1; a < arms; ++a) {
+    w.U3.middleRows<6>(model.joint_offset(a)).noalias() = Eigen::Map<const Matrix6d>(w.Y[a].data()) * X;
+  }
+
+  // Weld impulses (as in solve_arm0): J_a^T lambda_a = M_a dqdot_a for a >= 1, and lambda_0
+  // from the tool's wrench balance about its centre of mass.
+  Matrix63 wrench;  // at the tool's centre of mass, per unit impulse
+  wrench.topRows<3>() = Eigen::Matrix3d::Identity() - m_T * w.U3.middleRows<3>(tool);
+  wrench.bottomRows<3>() = cross_matrix(w.r_C);
+  wrench.bottomRows<3>().noalias() -= w.I_W_tool * w.U3.middleRows<3>(tool + 3);
+  for (int a = 1; a < arms; ++a) {
+    const int first = model.joint_offset(a);
+    const Matrix63 rhs = w.M.block<6, 6>(first, first) * w.U3.middleRows<6>(first);
+    auto lambda = w.Lambda3.middleRows<6>(6 * a);
+    lu_solve_transposed(w.lu_last[a], rhs, lambda);
+    const Eigen::Vector3d d = w.p_W_last.col(a) - w.p_W_Tcom;
+    wrench.topRows<3>() -= lambda.topRows<3>();
+    wrench.bottomRows<3>() -= lambda.bottomRows<3>();
+    wrench.bottomRows<3>().noalias() -= cross_matrix(d) * lambda.topRows<3>();
+  }
+  const Eigen::Vector3d d0 = w.p_W_last.col(0) - w.p_W_Tcom;
+  w.Lambda3.middleRows<3>(0) = wrench.topRows<3>();
+  w.Lambda3.middleRows<3>(3) = wrench.bottomRows<3>();
+  w.Lambda3.middleRows<3>(3).noalias() -= cross_matrix(d0) * wrench.topRows<3>();
+  out.redundant_constraints = 0;
+  return Arm0Result::solved;
+}
+
 // The arm-0 route (module comment). Fills U3 and Lambda3.
 Arm0Result solve_arm0(const SpatialModel& model, Scratch& w, SpatialEvaluation& out) {
   const SpatialProblem& p = model.problem();
   const int arms = model.num_arms(), tool = model.num_joints();
   const int n0 = model.num_joints(0);
+  if (w.six_joint_arms) return solve_arm0_six(model, w, out);
 
   // Every other arm's rates from arm 0's: Y_a = J_a^+ J_{0 at P_a}, N_a its null space.
   for (int a = 1; a < arms; ++a) {
@@ -642,7 +734,7 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
     const SpatialModel::Frame& g = model.grasp(a);
     const Eigen::Vector3d p_expected = w.p_WT + w.R_WT * g.p;
     const Eigen::Matrix3d R_mismatch = (w.R_WT * g.R).transpose() * w.R_W_last[a];
-    const double angle = Eigen::AngleAxisd(R_mismatch).angle();
+    const double angle = rotation_angle(R_mismatch);
     out.closure_residual = std::max(
         {out.closure_residual, (w.p_W_last.col(a) - p_expected).norm(), std::abs(angle)});
   }
@@ -683,7 +775,9 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
   // The free tool's mobility along n: 1/m + (r x n)^T I_W^-1 (r x n).
   const Eigen::Vector3d& nW = model.n_W();
   const Eigen::Vector3d rxn = w.r_C.cross(nW);
-  const double free_mobility = 1 / p.tool.mass + rxn.dot(w.I_W_tool.ldlt().solve(rxn));
+  // (I_W^-1 = R_WT I_T^-1 R_WT^T: the inverse is the tool frame's, computed once.)
+  const Eigen::Vector3d rxn_T = w.R_WT.transpose() * rxn;
+  const double free_mobility = 1 / p.tool.mass + rxn_T.dot(w.I_tool_inverse_T * rxn_T);
   const double nAn = nW.dot(A * nW);
   if (!(nAn > kMobilityTolerance * free_mobility)) return fail(EvalStatus::singular);
   out.effective_mass = 1 / nAn;

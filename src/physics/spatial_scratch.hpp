@@ -5,6 +5,7 @@
 // evaluation allocates nothing.
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -17,6 +18,86 @@
 #include "sawopt/spatial_evaluation.hpp"
 
 namespace sawopt {
+namespace detail {
+
+/// L L^T X = B in place, L the lower triangle of `L` (the upper one is not read). For the
+/// sizes of the reduced inertias (6 to 20 unknowns, 3 to 8 right-hand sides) these loops cost
+/// a fraction of Eigen's blocked triangular solvers, and with fixed sizes they unroll.
+template <typename Factor, typename Rhs>
+void cholesky_solve_in_place(const Factor& L, Rhs& B) {
+  const Eigen::Index n = L.rows();
+  for (Eigen::Index c = 0; c < B.cols(); ++c) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      double v = B(i, c);
+      for (Eigen::Index k = 0; k < i; ++k) v -= L(i, k) * B(k, c);
+      B(i, c) = v / L(i, i);
+    }
+    for (Eigen::Index i = n - 1; i >= 0; --i) {
+      double v = B(i, c);
+      for (Eigen::Index k = i + 1; k < n; ++k) v -= L(k, i) * B(k, c);
+      B(i, c) = v / L(i, i);
+    }
+  }
+}
+
+/// The Cholesky factorization H = L L^T of a small symmetric positive definite matrix (a
+/// reduced inertia), by plain loops: for these sizes they cost a fraction of Eigen::LLT,
+/// which also computes H's l1 norm for a condition estimate. Sized once; compute() and
+/// solveInPlace() allocate nothing. matrixLLT() holds L in its lower triangle (the upper
+/// one keeps H's).
+class SmallLLT {
+ public:
+  SmallLLT() = default;
+  explicit SmallLLT(Eigen::Index n) : factor_(n, n) {}
+
+  /// Factors H (n x n, fixed or dynamic size; only its lower triangle is read). False where
+  /// a pivot is not positive (H is not positive definite); L is then partly written.
+  template <typename MatrixH>
+  bool compute(const Eigen::MatrixBase<MatrixH>& H) {
+    constexpr int N = MatrixH::RowsAtCompileTime;
+    if constexpr (N != Eigen::Dynamic) {
+      Eigen::Map<Eigen::Matrix<double, N, N>> L(factor_.data());  // same storage, fixed size
+      L = H;
+      return factor_in_place(L);
+    } else {
+      factor_ = H;  // same size: no allocation
+      return factor_in_place(factor_);
+    }
+  }
+  const Eigen::MatrixXd& matrixLLT() const { return factor_; }
+  Eigen::Index rows() const { return factor_.rows(); }
+  Eigen::Index cols() const { return factor_.cols(); }
+  /// B := H^-1 B, column by column.
+  template <typename Derived>
+  void solveInPlace(const Eigen::MatrixBase<Derived>& B) const {
+    auto& X = const_cast<Eigen::MatrixBase<Derived>&>(B).derived();  // as Eigen::LLT does
+    cholesky_solve_in_place(factor_, X);
+  }
+
+ private:
+  // Column by column: L(j, j) = sqrt(H(j, j) - sum_k L(j, k)^2), then the column below it.
+  template <typename MatrixL>
+  static bool factor_in_place(MatrixL& L) {
+    const Eigen::Index n = L.rows();
+    for (Eigen::Index j = 0; j < n; ++j) {
+      double pivot = L(j, j);
+      for (Eigen::Index k = 0; k < j; ++k) pivot -= L(j, k) * L(j, k);
+      if (!(pivot > 0)) return false;
+      pivot = std::sqrt(pivot);
+      L(j, j) = pivot;
+      for (Eigen::Index i = j + 1; i < n; ++i) {
+        double v = L(i, j);
+        for (Eigen::Index k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
+        L(i, j) = v / pivot;
+      }
+    }
+    return true;
+  }
+
+  Eigen::MatrixXd factor_;
+};
+
+}  // namespace detail
 
 struct SpatialData::Scratch {
   using MatrixX3 = Eigen::Matrix<double, Eigen::Dynamic, 3>;
@@ -30,6 +111,7 @@ struct SpatialData::Scratch {
   Eigen::Matrix3d R_WT;
   Eigen::Vector3d p_WT, p_W_Tcom, r_C;              ///< r_C = p_WC - p_W_Tcom
   Eigen::Matrix3d I_W_tool;
+  Eigen::Matrix3d I_tool_inverse_T;                 ///< the tool's inverse inertia, in T (constant)
   Eigen::MatrixXd M;                                ///< (J+6)^2: blkdiag(M_a, m_T I, I_T_W)
   Eigen::Matrix3Xd screw_v;                         ///< per joint: (o - arm's base point) x axis
 
@@ -59,8 +141,9 @@ struct SpatialData::Scratch {
   std::vector<Eigen::MatrixXd> Y, MY, MN;                            ///< n_a x n_0, n_a x n_0, n_a x (n_a-6)
   std::vector<Eigen::VectorXd> householder_workspace;               ///< n_a each
   Matrix6X Pb;                       ///< 6 x n_0
+  bool six_joint_arms;               ///< the arm-0 route with every arm of six joints (fixed sizes)
   Eigen::MatrixXd H;                 ///< reduced inertia, reduced_dim^2
-  Eigen::LLT<Eigen::MatrixXd> llt;
+  detail::SmallLLT llt;              ///< of H
   MatrixX3 Xr;                       ///< reduced_dim x 3
   Eigen::Matrix<double, 6, 3> rhs6;
   MatrixX3 rhs_arm;                  ///< max joints x 3
