@@ -656,22 +656,28 @@ Arm0Result solve_arm0(const SpatialModel& model, Scratch& w, SpatialEvaluation& 
   return Arm0Result::solved;
 }
 
-// |det R| of the thin QR of a 3-column matrix, by modified Gram-Schmidt with one
-// re-orthogonalisation pass (twice is enough: the columns' R stays accurate to round-off
-// however close to rank-deficient they are). `work` has S's size.
+// |det R| of the thin QR of a 3-column matrix, by Gram-Schmidt with one re-orthogonalisation
+// pass (twice is enough: the columns' R stays accurate to round-off however close to
+// rank-deficient they are). Each pass takes a column's projections on all the columns
+// before it, then removes them together; the last column is not normalised (only its norm
+// counts). `work` has S's size.
 double abs_det_r(const Scratch::MatrixX3& S, Scratch::MatrixX3& work) {
   work = S;
-  double det = 1;
-  for (int k = 0; k < 3; ++k) {
-    for (int pass = 0; pass < 2; ++pass) {
-      for (int j = 0; j < k; ++j) work.col(k) -= work.col(j).dot(work.col(k)) * work.col(j);
-    }
-    const double norm = work.col(k).norm();
-    if (!(norm > 0)) return 0;
-    det *= norm;
-    work.col(k) /= norm;
+  auto q0 = work.col(0), q1 = work.col(1), q2 = work.col(2);
+  const double norm0 = q0.norm();
+  if (!(norm0 > 0)) return 0;
+  q0 *= 1 / norm0;
+  for (int pass = 0; pass < 2; ++pass) q1 -= q0.dot(q1) * q0;
+  const double norm1 = q1.norm();
+  if (!(norm1 > 0)) return 0;
+  q1 *= 1 / norm1;
+  for (int pass = 0; pass < 2; ++pass) {
+    const double r0 = q0.dot(q2), r1 = q1.dot(q2);
+    q2 -= r0 * q0 + r1 * q1;
   }
-  return det;
+  const double norm2 = q2.norm();
+  if (!(norm2 > 0)) return 0;
+  return norm0 * norm1 * norm2;
 }
 
 }  // namespace
@@ -811,17 +817,16 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
       dP += m * w.v_com[i];
       dL.noalias() += w.I_W_link[i] * w.omega[i];
       add_cross(m * (w.p_W_com.col(i) - o), w.v_com[i], dL);
-      out.S_F.middleRows<3>(3 * i) = dP - lambda_f;
+      const Eigen::Matrix3d force = dP - lambda_f;
       Eigen::Matrix3d moment = dL - lambda_m;
       add_cross(o - P, lambda_f, moment);
+      out.S_F.middleRows<3>(3 * i) = force;
       out.S_M.middleRows<3>(3 * i) = moment;
+      out.joint_forces_W.col(i).noalias() = force * out.F_ext_W;
+      out.joint_moments_W.col(i).noalias() = moment * out.F_ext_W;
     }
     out.grasp_forces_W.col(a) = -lambda_f * out.F_ext_W;
     out.grasp_moments_W.col(a) = -lambda_m * out.F_ext_W;
-  }
-  for (int i = 0; i < jn; ++i) {
-    out.joint_forces_W.col(i) = out.S_F.middleRows<3>(3 * i) * out.F_ext_W;
-    out.joint_moments_W.col(i) = out.S_M.middleRows<3>(3 * i) * out.F_ext_W;
   }
   out.joint_rate_jump.noalias() = w.U3.topRows(jn) * out.F_ext_W;
   out.tool_velocity_jump_W = w.U3.middleRows<3>(tool) * out.F_ext_W;
