@@ -299,24 +299,24 @@ void detail::spatial_forward_kinematics(const SpatialModel& model,
   const SpatialProblem& p = model.problem();
   for (int a = 0; a < model.num_arms(); ++a) {
     const SpatialArm& arm = p.arms[a];
-    Eigen::Matrix3d R = model.base(a).R;
+    const Eigen::Matrix3d* R = &model.base(a).R;  // the previous link's frame in W
     Eigen::Vector3d o = model.base(a).p;
     for (int k = 0; k < model.num_joints(a); ++k) {
       const int i = model.joint_offset(a) + k;
       const SpatialModel::JointTurn& turn = model.joint_turn(i);
-      o.noalias() += R * model.joint_origin(i).p;  // joint k's origin: its pose in the previous link
-      w.axis_W.col(i).noalias() = R * turn.axis_in_parent;
+      o.noalias() += *R * model.joint_origin(i).p;  // joint k's origin: its pose in the previous link
+      w.axis_W.col(i).noalias() = *R * turn.axis_in_parent;
       w.p_W_joint.col(i) = o;
       // link k's frame: R (origin R) (I + sin q K + (1 - cos q) K^2), Rodrigues
       const double sin_q = std::sin(q[i]), versine = 1 - std::cos(q[i]);
       const Eigen::Matrix3d local = turn.R + sin_q * turn.RK + versine * turn.RK2;
-      const Eigen::Matrix3d R_link = R * local;
-      R = R_link;
-      w.R_W_link[i] = R;
-      w.p_W_com.col(i) = o + R * arm.links[k].p_Lcom;
-      w.I_W_link[i].noalias() = R * model.link_inertia(i) * R.transpose();
+      Eigen::Matrix3d& R_link = w.R_W_link[i];
+      R_link.noalias() = *R * local;
+      R = &R_link;
+      w.p_W_com.col(i).noalias() = o + R_link * arm.links[k].p_Lcom;
+      w.I_W_link[i].noalias() = R_link * model.link_inertia(i) * R_link.transpose();
     }
-    w.R_W_last[a] = R;
+    w.R_W_last[a] = *R;
     w.p_W_last.col(a) = o;
   }
   const SpatialModel::Frame& g0 = model.grasp(0);
@@ -805,21 +805,23 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
       w.v_com[i] = v_ref;
       add_cross(omega, w.p_W_com.col(i) - ref, w.v_com[i]);  // + omega x (c - ref)
     }
+    // Momenta and the tool's impulse about the base point, moved to o_k once per joint:
+    // (dL, lambda_m) about o_k = (dL, lambda_m) about ref - (o_k - ref) x (dP, lambda_f).
     const Eigen::Vector3d P = w.p_W_last.col(a);
     const Eigen::Matrix3d lambda_f = w.Lambda3.middleRows<3>(6 * a);
     const Eigen::Matrix3d lambda_m = w.Lambda3.middleRows<3>(6 * a + 3);  // about P
-    Eigen::Matrix3d dP = Eigen::Matrix3d::Zero(), dL = Eigen::Matrix3d::Zero();
+    Eigen::Matrix3d lambda_m_ref = lambda_m;
+    add_cross(P - ref, lambda_f, lambda_m_ref);
+    Eigen::Matrix3d dP = Eigen::Matrix3d::Zero(), dL_ref = Eigen::Matrix3d::Zero();
     for (int k = count - 1; k >= 0; --k) {
       const int i = first + k;
-      const Eigen::Vector3d o = w.p_W_joint.col(i);
-      if (k + 1 < count) add_cross(w.p_W_joint.col(i + 1) - o, dP, dL);  // now about o_k
       const double m = p.arms[a].links[k].mass;
       dP += m * w.v_com[i];
-      dL.noalias() += w.I_W_link[i] * w.omega[i];
-      add_cross(m * (w.p_W_com.col(i) - o), w.v_com[i], dL);
+      dL_ref.noalias() += w.I_W_link[i] * w.omega[i];
+      add_cross(m * (w.p_W_com.col(i) - ref), w.v_com[i], dL_ref);
       const Eigen::Matrix3d force = dP - lambda_f;
-      Eigen::Matrix3d moment = dL - lambda_m;
-      add_cross(o - P, lambda_f, moment);
+      Eigen::Matrix3d moment = dL_ref - lambda_m_ref;
+      add_cross(force, w.p_W_joint.col(i) - ref, moment);  // - (o_k - ref) x force
       out.S_F.middleRows<3>(3 * i) = force;
       out.S_M.middleRows<3>(3 * i) = moment;
       out.joint_forces_W.col(i).noalias() = force * out.F_ext_W;
