@@ -460,6 +460,14 @@ enum class Arm0Result { solved, singular, not_applicable };
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Matrix63 = Eigen::Matrix<double, 6, 3>;
 
+// The lower triangle of H += A^T B, for A^T B symmetric (A, B 6 x 6).
+template <typename MatrixA, typename MatrixB, typename MatrixH>
+void add_lower_At_B(const MatrixA& A, const MatrixB& B, MatrixH& H) {
+  for (int j = 0; j < 6; ++j) {
+    for (int i = j; i < 6; ++i) H(i, j) += A.col(i).dot(B.col(j));
+  }
+}
+
 // The arm-0 route where every arm has six joints (the usual robot cell): the same equations
 // as solve_arm0 below, every size fixed at six, so that Eigen unrolls the products. The
 // scratch's dynamic buffers are written through fixed-size maps of their storage (J_T0,
@@ -483,19 +491,21 @@ Arm0Result solve_arm0_six(const SpatialModel& model, Scratch& w, SpatialEvaluati
     lu_solve(lu, J_0_at_P, Y);
   }
 
-  // H = M_0 + J_T0^T M_T J_T0 + sum_a Y_a^T M_a Y_a, M_T = blkdiag(m_T I, I_T_W).
+  // H = M_0 + J_T0^T M_T J_T0 + sum_a Y_a^T M_a Y_a, M_T = blkdiag(m_T I, I_T_W). Only its
+  // lower triangle is formed: the Cholesky factorization reads no other (the upper one keeps
+  // M_0's).
   Eigen::Map<Matrix6d> J_T0(w.J_T0.data()), H(w.H.data());
   point_jacobian(model, w, 0, w.p_W_Tcom, J_T0);
-  const auto J_v = J_T0.topRows<3>(), J_omega = J_T0.bottomRows<3>();
-  const Eigen::Matrix<double, 3, 6> IJ_omega = w.I_W_tool * J_omega;
+  Matrix6d MJ;  // M_T J_T0, then M_a Y_a
+  MJ.topRows<3>() = m_T * J_T0.topRows<3>();
+  MJ.bottomRows<3>().noalias() = w.I_W_tool * J_T0.bottomRows<3>();
   H = w.M.topLeftCorner<6, 6>();
-  H.noalias() += m_T * (J_v.transpose() * J_v);
-  H.noalias() += J_omega.transpose() * IJ_omega;
+  add_lower_At_B(J_T0, MJ, H);
   for (int a = 1; a < arms; ++a) {
     const int first = model.joint_offset(a);
     const Eigen::Map<const Matrix6d> Y(w.Y[a].data());
-    const Matrix6d MY = w.M.block<6, 6>(first, first) * Y;
-    H.noalias() += Y.transpose() * MY;
+    MJ.noalias() = w.M.block<6, 6>(first, first) * Y;
+    add_lower_At_B(Y, MJ, H);
   }
   if (!factor_reduced_inertia(w.llt, H)) return Arm0Result::singular;
 
