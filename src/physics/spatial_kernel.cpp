@@ -460,6 +460,17 @@ enum class Arm0Result { solved, singular, not_applicable };
 using Matrix6d = Eigen::Matrix<double, 6, 6>;
 using Matrix63 = Eigen::Matrix<double, 6, 3>;
 
+// C = A B for small fixed-size operands, each column of C a sum of A's columns (Eigen's
+// product evaluators for these map and block types do not reduce to this). C must not alias
+// A or B.
+template <typename MatrixA, typename MatrixB, typename MatrixC>
+void multiply(const MatrixA& A, const MatrixB& B, MatrixC&& C) {
+  for (Eigen::Index j = 0; j < B.cols(); ++j) {
+    C.col(j) = A.col(0) * B(0, j);
+    for (Eigen::Index k = 1; k < A.cols(); ++k) C.col(j) += A.col(k) * B(k, j);
+  }
+}
+
 // The lower triangle of H += A^T B, for A^T B symmetric (A, B 6 x 6).
 template <typename MatrixA, typename MatrixB, typename MatrixH>
 void add_lower_At_B(const MatrixA& A, const MatrixB& B, MatrixH& H) {
@@ -504,7 +515,7 @@ Arm0Result solve_arm0_six(const SpatialModel& model, Scratch& w, SpatialEvaluati
   for (int a = 1; a < arms; ++a) {
     const int first = model.joint_offset(a);
     const Eigen::Map<const Matrix6d> Y(w.Y[a].data());
-    MJ.noalias() = w.M.block<6, 6>(first, first) * Y;
+    multiply(w.M.block<6, 6>(first, first), Y, MJ);
     add_lower_At_B(Y, MJ, H);
   }
   if (!factor_reduced_inertia(w.llt, H)) return Arm0Result::singular;
@@ -517,9 +528,9 @@ Arm0Result solve_arm0_six(const SpatialModel& model, Scratch& w, SpatialEvaluati
   }
   cholesky_solve_in_place(Eigen::Map<const Matrix6d>(w.llt.matrixLLT().data()), X);
   w.U3.topRows<6>() = X;
-  w.U3.middleRows<6>(tool).noalias() = J_T0 * X;
+  multiply(J_T0, X, w.U3.middleRows<6>(tool));
   for (int a = 1; a < arms; ++a) {
-    w.U3.middleRows<6>(model.joint_offset(a)).noalias() = Eigen::Map<const Matrix6d>(w.Y[a].data()) * X;
+    multiply(Eigen::Map<const Matrix6d>(w.Y[a].data()), X, w.U3.middleRows<6>(model.joint_offset(a)));
   }
 
   // Weld impulses (as in solve_arm0): J_a^T lambda_a = M_a dqdot_a for a >= 1, and lambda_0
@@ -530,7 +541,8 @@ Arm0Result solve_arm0_six(const SpatialModel& model, Scratch& w, SpatialEvaluati
   wrench.bottomRows<3>().noalias() -= w.I_W_tool * w.U3.middleRows<3>(tool + 3);
   for (int a = 1; a < arms; ++a) {
     const int first = model.joint_offset(a);
-    const Matrix63 rhs = w.M.block<6, 6>(first, first) * w.U3.middleRows<6>(first);
+    Matrix63 rhs;
+    multiply(w.M.block<6, 6>(first, first), w.U3.middleRows<6>(first), rhs);
     auto lambda = w.Lambda3.middleRows<6>(6 * a);
     lu_solve_transposed(w.lu_last[a], rhs, lambda);
     const Eigen::Vector3d d = w.p_W_last.col(a) - w.p_W_Tcom;
