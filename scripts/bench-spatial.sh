@@ -57,7 +57,7 @@ doc = "\n".join([
     "bench_spatial times `sawopt::evaluate` on a `SpatialModel` (the automatic route), the same "
     "evaluation by the general route (`SpatialSolver::general`: the welds' null space from an SVD, the "
     "straightforward formulation, in the same run), and `evaluate_with_gradient` (exact gradients of "
-    "`F_imp` and the effective mass), each at the problem's bundled posture; figures are this thread's "
+    "`F_imp`, the effective mass and `w_ii`), each at the problem's bundled posture; figures are this thread's "
     "CPU time per call (ns), medians over the runs. \"Routes agree to\" is the largest relative "
     "difference of `F_imp`, the effective mass and `w_ii` between the two routes. On a machine with "
     "a load above its cores the CPU times are still inflated somewhat (shared caches).", "",
