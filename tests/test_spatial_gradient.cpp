@@ -49,12 +49,18 @@ Eigen::MatrixXd closure_jacobian(const SpatialModel& model, const SpatialEvaluat
 struct Values {
   double F_imp, effective_mass, w_ii;
   Eigen::VectorXd joint_forces;  // joint_forces_W column by column
+  Eigen::VectorXd grasps;        // per arm: grasp force, then grasp moment
 };
 Values values_at(const SpatialModel& model, SpatialData& data, const Eigen::VectorXd& q, double s,
                  SpatialSolver solver) {
   const SpatialEvaluation& e = sawopt::evaluate(model, data, q, s, solver);
   REQUIRE(e.status == EvalStatus::ok);
-  return {e.F_imp, e.effective_mass, e.w_ii, e.joint_forces_W.reshaped()};
+  Eigen::VectorXd grasps(6 * model.num_arms());
+  for (int a = 0; a < model.num_arms(); ++a) {
+    grasps.segment<3>(6 * a) = e.grasp_forces_W.col(a);
+    grasps.segment<3>(6 * a + 3) = e.grasp_moments_W.col(a);
+  }
+  return {e.F_imp, e.effective_mass, e.w_ii, e.joint_forces_W.reshaped(), grasps};
 }
 
 // Central differences along direction t (in q) or along s; compares with the gradient.
@@ -73,8 +79,14 @@ int check_directions(const ref::SpatialRandomCase& c, SpatialSolver solver, std:
   // w_ii's gradient exists wherever the welds are independent (S_F of full rank is generic).
   CHECK(g.has_w_ii_gradient == (model.redundant_constraints() == 0));
   Eigen::MatrixXd force_jacobian(3 * model.num_joints(), model.num_joints() + 1);
-  if (g.has_w_ii_gradient) sawopt::joint_forces_jacobian(model, data, force_jacobian);
+  Eigen::MatrixXd grasp_jacobian(6 * model.num_arms(), model.num_joints() + 1);
+  if (g.has_w_ii_gradient) {
+    sawopt::joint_forces_jacobian(model, data, force_jacobian);
+    sawopt::grasp_impulses_jacobian(model, data, grasp_jacobian);
+  }
   const double force_scale = e.joint_forces_W.colwise().norm().maxCoeff();
+  const double grasp_scale =
+      std::max(e.grasp_forces_W.colwise().norm().maxCoeff(), e.grasp_moments_W.colwise().norm().maxCoeff());
 
   // Directions: every joint (one arm), or random closure-keeping ones.
   std::vector<Eigen::VectorXd> directions;
@@ -115,13 +127,20 @@ int check_directions(const ref::SpatialRandomCase& c, SpatialSolver solver, std:
       const Eigen::VectorXd exact = force_jacobian.leftCols(model.num_joints()) * t;
       CHECK((exact - d_forces).cwiseAbs().maxCoeff() <=
             2e-6 * force_scale + 1e-6 * d_forces.cwiseAbs().maxCoeff());
+      const Eigen::VectorXd d_grasps = (plus.grasps - minus.grasps) / (2 * h);
+      const Eigen::VectorXd exact_grasps = grasp_jacobian.leftCols(model.num_joints()) * t;
+      CHECK((exact_grasps - d_grasps).cwiseAbs().maxCoeff() <=
+            2e-6 * grasp_scale + 1e-6 * d_grasps.cwiseAbs().maxCoeff());
     }
     ++compared;
   }
   // The blade fraction, away from its ends.
   const double s = std::clamp(c.s, 2 * h, 1 - 2 * h);
   sawopt::evaluate_with_gradient(model, data, c.q, s, g, solver);
-  if (g.has_w_ii_gradient) sawopt::joint_forces_jacobian(model, data, force_jacobian);
+  if (g.has_w_ii_gradient) {
+    sawopt::joint_forces_jacobian(model, data, force_jacobian);
+    sawopt::grasp_impulses_jacobian(model, data, grasp_jacobian);
+  }
   const Values plus = values_at(model, probe, c.q, s + h, solver);
   const Values minus = values_at(model, probe, c.q, s - h, solver);
   const double dF = (plus.F_imp - minus.F_imp) / (2 * h);
@@ -134,6 +153,9 @@ int check_directions(const ref::SpatialRandomCase& c, SpatialSolver solver, std:
     const Eigen::VectorXd d_forces = (plus.joint_forces - minus.joint_forces) / (2 * h);
     CHECK((force_jacobian.col(model.num_joints()) - d_forces).cwiseAbs().maxCoeff() <=
           2e-6 * force_scale + 1e-6 * d_forces.cwiseAbs().maxCoeff());
+    const Eigen::VectorXd d_grasps = (plus.grasps - minus.grasps) / (2 * h);
+    CHECK((grasp_jacobian.col(model.num_joints()) - d_grasps).cwiseAbs().maxCoeff() <=
+          2e-6 * grasp_scale + 1e-6 * d_grasps.cwiseAbs().maxCoeff());
   }
   return compared + 1;
 }
@@ -195,9 +217,12 @@ TEST_CASE("spatial gradient: zeros where the evaluation is not ok, and its argum
   Eigen::MatrixXd jacobian(3 * jn, jn + 1);
   CHECK_THROWS_AS(sawopt::differentiate_S_F(model, data, dphi, dphi_dq, dphi_ds), sawopt::ArgumentError);
   CHECK_THROWS_AS(sawopt::joint_forces_jacobian(model, data, jacobian), sawopt::ArgumentError);
+  Eigen::MatrixXd grasp_jacobian(6 * model.num_arms(), jn + 1);
+  CHECK_THROWS_AS(sawopt::grasp_impulses_jacobian(model, data, grasp_jacobian), sawopt::ArgumentError);
   REQUIRE(sawopt::evaluate(model, data, c.q, c.s).status == EvalStatus::ok);
   Eigen::MatrixXd wrong_jacobian(3 * jn, jn);
   CHECK_THROWS_AS(sawopt::joint_forces_jacobian(model, data, wrong_jacobian), sawopt::ArgumentError);
+  CHECK_THROWS_AS(sawopt::grasp_impulses_jacobian(model, data, wrong_jacobian), sawopt::ArgumentError);
   Eigen::VectorXd short_dq(jn - 1);
   CHECK_THROWS_AS(sawopt::differentiate_S_F(model, data, dphi, short_dq, dphi_ds), sawopt::ArgumentError);
   dphi(0, 0) = std::nan("");

@@ -67,4 +67,11 @@ void differentiate_S_F(const SpatialModel& model, SpatialData& data,
 void joint_forces_jacobian(const SpatialModel& model, SpatialData& data,
                            Eigen::Ref<Eigen::MatrixXd> jacobian);
 
+/// The Jacobian of every grasp impulse with respect to (q, s): 6N x (J + 1), rows 6 a .. 6 a + 2
+/// arm a's grasp force (SpatialEvaluation::grasp_forces_W, N s), 6 a + 3 .. 6 a + 5 its moment
+/// (grasp_moments_W, N m s), the last column d/ds. As joint_forces_jacobian(): after an ok
+/// evaluation, for models with independent welds, one adjoint solve per row, no allocation.
+void grasp_impulses_jacobian(const SpatialModel& model, SpatialData& data,
+                             Eigen::Ref<Eigen::MatrixXd> jacobian);
+
 }  // namespace sawopt

@@ -183,15 +183,27 @@ void subtract_inertia_times(const SpatialModel& model, const Scratch& w,
 // from each arm's Jacobian and the tool's wrench balance.
 void solve_adjoint_arm0(const SpatialModel& model, Scratch& w) {
   const int arms = model.num_arms(), tool = model.num_joints(), n0 = model.num_joints(0);
-  // Particular: arm 0 still; the tool then moves at -K_0^-1 Lambda_bar_0 = (-f_bar_0, 0)
-  // (Lambda_bar has no moment rows), and arm a >= 1 solves J_a qdot_a = Lambda_bar_a + K_a v_T.
+  // Particular: arm 0 still; the tool then moves at v_T = -K_0^-1 Lambda_bar_0, K_a (v, w) =
+  // (v + w x d_a, w) with d_a = P_a - p_Tcom, and arm a >= 1 solves J_a qdot_a = Lambda_bar_a +
+  // K_a v_T.
   w.Z_u.setZero();
-  w.Z_u.middleRows<3>(tool) = -w.Lambda_bar.middleRows<3>(0);
+  const Eigen::Vector3d d0 = w.p_W_last.col(0) - w.p_W_Tcom;
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::Vector3d f_bar = w.Lambda_bar.block<3, 1>(0, c);
+    const Eigen::Vector3d m_bar = w.Lambda_bar.block<3, 1>(3, c);
+    w.Z_u.block<3, 1>(tool, c) = -(f_bar - m_bar.cross(d0));
+    w.Z_u.block<3, 1>(tool + 3, c) = -m_bar;
+  }
   Eigen::Matrix<double, 6, 3> rhs;
   for (int a = 1; a < arms; ++a) {
     const int first = model.joint_offset(a), na = model.num_joints(a);
-    rhs.topRows<3>() = w.Lambda_bar.middleRows<3>(6 * a) - w.Lambda_bar.middleRows<3>(0);
-    rhs.bottomRows<3>().setZero();
+    const Eigen::Vector3d d = w.p_W_last.col(a) - w.p_W_Tcom;
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::Vector3d v_T = w.Z_u.block<3, 1>(tool, c);
+      const Eigen::Vector3d omega_T = w.Z_u.block<3, 1>(tool + 3, c);
+      rhs.block<3, 1>(0, c) = w.Lambda_bar.block<3, 1>(6 * a, c) + v_T + omega_T.cross(d);
+      rhs.block<3, 1>(3, c) = w.Lambda_bar.block<3, 1>(6 * a + 3, c) + omega_T;
+    }
     if (na == 6) {
       w.Z_u.middleRows<6>(first) = w.lu_last[a].solve(rhs);
     } else {  // J_a = P R1^T Q1^T: qdot = Q1 R1^-T P^T b
@@ -253,7 +265,6 @@ void solve_adjoint_arm0(const SpatialModel& model, Scratch& w) {
       wrench.block<3, 1>(3, c) -= mu.block<3, 1>(3, c) + d.cross(mu.block<3, 1>(0, c));
     }
   }
-  const Eigen::Vector3d d0 = w.p_W_last.col(0) - w.p_W_Tcom;
   for (int c = 0; c < 3; ++c) {
     const Eigen::Vector3d f = wrench.block<3, 1>(0, c);
     w.Z_mu.block<3, 1>(0, c) = f;
@@ -286,6 +297,8 @@ void solve_adjoint_general(const SpatialModel& model, Scratch& w) {
   w.weld_rows = sigma_inverse * w.weld_rows;
   w.Z_mu.noalias() = U_G * w.weld_rows;
 }
+
+double add_adjoint_terms(const SpatialModel& model, Scratch& w, Eigen::VectorXd& dphi_dq);
 
 // The gradient of a scalar function phi of S_F, given W_bar = dphi/dS_F in w.W_bar:
 // (G2) and (G3) added into dphi_dq (sized J); returns dphi/ds.
@@ -330,8 +343,12 @@ double add_gradient_through_S_F(const SpatialModel& model, Scratch& w, Eigen::Ve
       dphi_dq[i] += term;
     }
   }
+  return add_adjoint_terms(model, w, dphi_dq);
+}
 
-  // The adjoint, then (G3) column by column.
+// (G3) for the sensitivities in w.U_bar and w.Lambda_bar: the adjoint solve, then the
+// bilinear passes, added into dphi_dq; returns the part of dphi/ds.
+double add_adjoint_terms(const SpatialModel& model, Scratch& w, Eigen::VectorXd& dphi_dq) {
   if (w.solved_by_arm0) {
     solve_adjoint_arm0(model, w);
   } else {
@@ -466,6 +483,35 @@ void joint_forces_jacobian(const SpatialModel& model, SpatialData& data,
     const double along_n = out.S_F.row(row).dot(nW);
     jacobian.row(row).head(jn) = w.phi_dq.transpose() - along_n * dF_dnAn * w.d_mobility.transpose();
     jacobian(row, jn) = ds - along_n * dF_dnAn * dnAn_ds;
+  }
+}
+
+void grasp_impulses_jacobian(const SpatialModel& model, SpatialData& data,
+                             Eigen::Ref<Eigen::MatrixXd> jacobian) {
+  constexpr const char* kFunction = "sawopt::grasp_impulses_jacobian";
+  check_evaluated(kFunction, model, data);
+  const int jn = model.num_joints(), rows = 6 * model.num_arms();
+  detail::check_size(kFunction, "jacobian rows", jacobian.rows(), rows, "the spatial model",
+                     "6 SpatialModel::num_arms()");
+  detail::check_size(kFunction, "jacobian columns", jacobian.cols(), jn + 1, "the spatial model",
+                     "SpatialModel::num_joints() + 1");
+  const SpatialEvaluation& out = data.result;
+  SpatialData::Scratch& w = data.scratch();
+  // Grasp impulse r = -(Lambda F_ext)_r, F_ext = -F_imp n: d = -dLambda_r F_ext + (Lambda_r n) dF_imp;
+  // the first term is -tr(Lambda_bar^T dLambda) with Lambda_bar's row r = F_ext^T (no U_bar).
+  const double dnAn_ds = mobility_gradient(model, w);
+  const double dF_dnAn = -out.F_imp * out.F_imp / model.impulse_numerator();
+  const Eigen::Vector3d& nW = model.n_W();
+  w.U_bar.setZero();
+  w.Lambda_bar.setZero();
+  for (int row = 0; row < rows; ++row) {
+    w.Lambda_bar.row(row) = out.F_ext_W.transpose();
+    w.phi_dq.setZero();
+    const double ds = add_adjoint_terms(model, w, w.phi_dq);
+    w.Lambda_bar.row(row).setZero();
+    const double along_n = w.Lambda3.row(row).dot(nW);
+    jacobian.row(row).head(jn) = w.phi_dq.transpose() + along_n * dF_dnAn * w.d_mobility.transpose();
+    jacobian(row, jn) = ds + along_n * dF_dnAn * dnAn_ds;
   }
 }
 
