@@ -391,6 +391,23 @@ void check_evaluated(const char* function, const SpatialModel& model, SpatialDat
   }
 }
 
+// What both Jacobians start with: the argument checks, then F_imp's gradient (dF_imp/dq left
+// in w.d_mobility, which (G1) filled with d(n^T A n)/dq); returns dF_imp/ds.
+double start_jacobian(const char* function, const SpatialModel& model, SpatialData& data,
+                      const Eigen::Ref<Eigen::MatrixXd>& jacobian, Eigen::Index rows,
+                      const char* rows_meaning) {
+  check_evaluated(function, model, data);
+  detail::check_size(function, "jacobian rows", jacobian.rows(), rows, "the spatial model",
+                     rows_meaning);
+  detail::check_size(function, "jacobian columns", jacobian.cols(), model.num_joints() + 1,
+                     "the spatial model", "SpatialModel::num_joints() + 1");
+  SpatialData::Scratch& w = data.scratch();
+  const double dnAn_ds = mobility_gradient(model, w);
+  const double dF_dnAn = -data.result.F_imp * data.result.F_imp / model.impulse_numerator();
+  w.d_mobility *= dF_dnAn;
+  return dF_dnAn * dnAn_ds;
+}
+
 }  // namespace
 
 SpatialGradient::SpatialGradient(const SpatialModel& model)
@@ -461,18 +478,12 @@ void differentiate_S_F(const SpatialModel& model, SpatialData& data,
 
 void joint_forces_jacobian(const SpatialModel& model, SpatialData& data,
                            Eigen::Ref<Eigen::MatrixXd> jacobian) {
-  constexpr const char* kFunction = "sawopt::joint_forces_jacobian";
-  check_evaluated(kFunction, model, data);
   const int jn = model.num_joints();
-  detail::check_size(kFunction, "jacobian rows", jacobian.rows(), 3 * jn, "the spatial model",
-                     "3 SpatialModel::num_joints()");
-  detail::check_size(kFunction, "jacobian columns", jacobian.cols(), jn + 1, "the spatial model",
-                     "SpatialModel::num_joints() + 1");
-  const SpatialEvaluation& out = data.result;
   SpatialData::Scratch& w = data.scratch();
   // F_j = S_F,j F_ext with F_ext = -F_imp n: dF_j = dS_F,j F_ext - (S_F,j n) dF_imp.
-  const double dnAn_ds = mobility_gradient(model, w);
-  const double dF_dnAn = -out.F_imp * out.F_imp / model.impulse_numerator();
+  const double dF_imp_ds = start_jacobian("sawopt::joint_forces_jacobian", model, data, jacobian,
+                                          3 * jn, "3 SpatialModel::num_joints()");
+  const SpatialEvaluation& out = data.result;
   const Eigen::Vector3d& nW = model.n_W();
   w.W_bar.setZero();
   for (int row = 0; row < 3 * jn; ++row) {
@@ -481,26 +492,20 @@ void joint_forces_jacobian(const SpatialModel& model, SpatialData& data,
     const double ds = add_gradient_through_S_F(model, w, w.phi_dq);
     w.W_bar.row(row).setZero();
     const double along_n = out.S_F.row(row).dot(nW);
-    jacobian.row(row).head(jn) = w.phi_dq.transpose() - along_n * dF_dnAn * w.d_mobility.transpose();
-    jacobian(row, jn) = ds - along_n * dF_dnAn * dnAn_ds;
+    jacobian.row(row).head(jn) = w.phi_dq.transpose() - along_n * w.d_mobility.transpose();
+    jacobian(row, jn) = ds - along_n * dF_imp_ds;
   }
 }
 
 void grasp_impulses_jacobian(const SpatialModel& model, SpatialData& data,
                              Eigen::Ref<Eigen::MatrixXd> jacobian) {
-  constexpr const char* kFunction = "sawopt::grasp_impulses_jacobian";
-  check_evaluated(kFunction, model, data);
   const int jn = model.num_joints(), rows = 6 * model.num_arms();
-  detail::check_size(kFunction, "jacobian rows", jacobian.rows(), rows, "the spatial model",
-                     "6 SpatialModel::num_arms()");
-  detail::check_size(kFunction, "jacobian columns", jacobian.cols(), jn + 1, "the spatial model",
-                     "SpatialModel::num_joints() + 1");
-  const SpatialEvaluation& out = data.result;
   SpatialData::Scratch& w = data.scratch();
   // Grasp impulse r = -(Lambda F_ext)_r, F_ext = -F_imp n: d = -dLambda_r F_ext + (Lambda_r n) dF_imp;
   // the first term is -tr(Lambda_bar^T dLambda) with Lambda_bar's row r = F_ext^T (no U_bar).
-  const double dnAn_ds = mobility_gradient(model, w);
-  const double dF_dnAn = -out.F_imp * out.F_imp / model.impulse_numerator();
+  const double dF_imp_ds = start_jacobian("sawopt::grasp_impulses_jacobian", model, data, jacobian,
+                                          rows, "6 SpatialModel::num_arms()");
+  const SpatialEvaluation& out = data.result;
   const Eigen::Vector3d& nW = model.n_W();
   w.U_bar.setZero();
   w.Lambda_bar.setZero();
@@ -510,8 +515,8 @@ void grasp_impulses_jacobian(const SpatialModel& model, SpatialData& data,
     const double ds = add_adjoint_terms(model, w, w.phi_dq);
     w.Lambda_bar.row(row).setZero();
     const double along_n = w.Lambda3.row(row).dot(nW);
-    jacobian.row(row).head(jn) = w.phi_dq.transpose() + along_n * dF_dnAn * w.d_mobility.transpose();
-    jacobian(row, jn) = ds + along_n * dF_dnAn * dnAn_ds;
+    jacobian.row(row).head(jn) = w.phi_dq.transpose() + along_n * w.d_mobility.transpose();
+    jacobian(row, jn) = ds + along_n * dF_imp_ds;
   }
 }
 
