@@ -157,11 +157,12 @@ struct SpatialData::Scratch {
   Eigen::Matrix3Xd twist_omega, twist_v_O;  ///< each link's twist (omega, v at the arm's base point)
   Eigen::VectorXd u, u_plus, u_minus;       ///< (J+6): coordinate velocities (one column)
   Eigen::VectorXd lambda;                   ///< 6N: weld impulses (one column)
-  Eigen::VectorXd d_mobility, phi_dq;       ///< J: d(n^T A n)/dq; a gradient being built
-  MatrixX3 W_bar;     ///< 3J x 3: d w_ii / d S_F
+  Eigen::VectorXd d_mobility;  ///< J: d(n^T A n)/dq ((G1)); the Jacobians scale it to dF_imp/dq
+  Eigen::VectorXd phi_dq;      ///< J: the gradient of one function being built
+  MatrixX3 W_bar;     ///< 3J x 3: dphi/dS_F of the function differentiated (w_ii's, or given)
   MatrixX3 Q_prefix;  ///< 3J x 3: per link b, the sum of W_bar over the joints up to b
-  MatrixX3 U_bar;     ///< (J+6) x 3: w_ii's sensitivity to U3 (its explicit part)
-  MatrixX3 Lambda_bar;  ///< 6N x 3: w_ii's sensitivity to -Lambda3
+  MatrixX3 U_bar;     ///< (J+6) x 3: the function's sensitivity to U3
+  MatrixX3 Lambda_bar;  ///< 6N x 3: the function's sensitivity to -Lambda3
   MatrixX3 Z_u;       ///< (J+6) x 3: the adjoint's coordinate part
   MatrixX3 Z_mu;      ///< 6N x 3: the adjoint's multiplier part
   MatrixX3 residual;  ///< (J+6) x 3
