@@ -1,9 +1,9 @@
 // Exact gradients of the spatial evaluation (spatial_gradient.hpp: F_imp, the effective mass,
-// w_ii, every joint's force impulse) against central finite differences of evaluate(): for
-// one arm along every joint angle, for closed chains along random directions that keep the
-// chain closed (the null space of the closure's Jacobian, built here from the evaluation's
-// joint axes and origins), and along the blade fraction; with both solver routes, massless
-// links, armature and chips.
+// w_ii, every joint's force and moment impulse, every grasp impulse) against central finite
+// differences of evaluate(): for one arm along every joint angle, for closed chains along
+// random directions that keep the chain closed (the null space of the closure's Jacobian,
+// built here from the evaluation's joint axes and origins), and along the blade fraction;
+// with both solver routes, massless links, armature and chips.
 
 #include <algorithm>
 #include <cmath>
@@ -49,6 +49,7 @@ Eigen::MatrixXd closure_jacobian(const SpatialModel& model, const SpatialEvaluat
 struct Values {
   double F_imp, effective_mass, w_ii;
   Eigen::VectorXd joint_forces;  // joint_forces_W column by column
+  Eigen::VectorXd joint_moments; // joint_moments_W column by column
   Eigen::VectorXd grasps;        // per arm: grasp force, then grasp moment
 };
 Values values_at(const SpatialModel& model, SpatialData& data, const Eigen::VectorXd& q, double s,
@@ -60,7 +61,8 @@ Values values_at(const SpatialModel& model, SpatialData& data, const Eigen::Vect
     grasps.segment<3>(6 * a) = e.grasp_forces_W.col(a);
     grasps.segment<3>(6 * a + 3) = e.grasp_moments_W.col(a);
   }
-  return {e.F_imp, e.effective_mass, e.w_ii, e.joint_forces_W.reshaped(), grasps};
+  return {e.F_imp, e.effective_mass, e.w_ii, e.joint_forces_W.reshaped(),
+          e.joint_moments_W.reshaped(), grasps};
 }
 
 // Central differences along direction t (in q) or along s; compares with the gradient.
@@ -79,12 +81,15 @@ int check_directions(const ref::SpatialRandomCase& c, SpatialSolver solver, std:
   // w_ii's gradient exists wherever the welds are independent (S_F of full rank is generic).
   CHECK(g.has_w_ii_gradient == (model.redundant_constraints() == 0));
   Eigen::MatrixXd force_jacobian(3 * model.num_joints(), model.num_joints() + 1);
+  Eigen::MatrixXd moment_jacobian(3 * model.num_joints(), model.num_joints() + 1);
   Eigen::MatrixXd grasp_jacobian(6 * model.num_arms(), model.num_joints() + 1);
   if (g.has_w_ii_gradient) {
     sawopt::joint_forces_jacobian(model, data, force_jacobian);
+    sawopt::joint_moments_jacobian(model, data, moment_jacobian);
     sawopt::grasp_impulses_jacobian(model, data, grasp_jacobian);
   }
   const double force_scale = e.joint_forces_W.colwise().norm().maxCoeff();
+  const double moment_scale = e.joint_moments_W.colwise().norm().maxCoeff();
   const double grasp_scale =
       std::max(e.grasp_forces_W.colwise().norm().maxCoeff(), e.grasp_moments_W.colwise().norm().maxCoeff());
 
@@ -127,6 +132,10 @@ int check_directions(const ref::SpatialRandomCase& c, SpatialSolver solver, std:
       const Eigen::VectorXd exact = force_jacobian.leftCols(model.num_joints()) * t;
       CHECK((exact - d_forces).cwiseAbs().maxCoeff() <=
             2e-6 * force_scale + 1e-6 * d_forces.cwiseAbs().maxCoeff());
+      const Eigen::VectorXd d_moments = (plus.joint_moments - minus.joint_moments) / (2 * h);
+      const Eigen::VectorXd exact_moments = moment_jacobian.leftCols(model.num_joints()) * t;
+      CHECK((exact_moments - d_moments).cwiseAbs().maxCoeff() <=
+            2e-6 * moment_scale + 1e-6 * d_moments.cwiseAbs().maxCoeff());
       const Eigen::VectorXd d_grasps = (plus.grasps - minus.grasps) / (2 * h);
       const Eigen::VectorXd exact_grasps = grasp_jacobian.leftCols(model.num_joints()) * t;
       CHECK((exact_grasps - d_grasps).cwiseAbs().maxCoeff() <=
@@ -139,6 +148,7 @@ int check_directions(const ref::SpatialRandomCase& c, SpatialSolver solver, std:
   sawopt::evaluate_with_gradient(model, data, c.q, s, g, solver);
   if (g.has_w_ii_gradient) {
     sawopt::joint_forces_jacobian(model, data, force_jacobian);
+    sawopt::joint_moments_jacobian(model, data, moment_jacobian);
     sawopt::grasp_impulses_jacobian(model, data, grasp_jacobian);
   }
   const Values plus = values_at(model, probe, c.q, s + h, solver);
@@ -153,6 +163,9 @@ int check_directions(const ref::SpatialRandomCase& c, SpatialSolver solver, std:
     const Eigen::VectorXd d_forces = (plus.joint_forces - minus.joint_forces) / (2 * h);
     CHECK((force_jacobian.col(model.num_joints()) - d_forces).cwiseAbs().maxCoeff() <=
           2e-6 * force_scale + 1e-6 * d_forces.cwiseAbs().maxCoeff());
+    const Eigen::VectorXd d_moments = (plus.joint_moments - minus.joint_moments) / (2 * h);
+    CHECK((moment_jacobian.col(model.num_joints()) - d_moments).cwiseAbs().maxCoeff() <=
+          2e-6 * moment_scale + 1e-6 * d_moments.cwiseAbs().maxCoeff());
     const Eigen::VectorXd d_grasps = (plus.grasps - minus.grasps) / (2 * h);
     CHECK((grasp_jacobian.col(model.num_joints()) - d_grasps).cwiseAbs().maxCoeff() <=
           2e-6 * grasp_scale + 1e-6 * d_grasps.cwiseAbs().maxCoeff());
@@ -217,6 +230,9 @@ TEST_CASE("spatial gradient: zeros where the evaluation is not ok, and its argum
   Eigen::MatrixXd jacobian(3 * jn, jn + 1);
   CHECK_THROWS_AS(sawopt::differentiate_S_F(model, data, dphi, dphi_dq, dphi_ds), sawopt::ArgumentError);
   CHECK_THROWS_AS(sawopt::joint_forces_jacobian(model, data, jacobian), sawopt::ArgumentError);
+  CHECK_THROWS_AS(sawopt::joint_moments_jacobian(model, data, jacobian), sawopt::ArgumentError);
+  CHECK_THROWS_AS(sawopt::differentiate_S(model, data, dphi, dphi, dphi_dq, dphi_ds),
+                  sawopt::ArgumentError);
   Eigen::MatrixXd grasp_jacobian(6 * model.num_arms(), jn + 1);
   CHECK_THROWS_AS(sawopt::grasp_impulses_jacobian(model, data, grasp_jacobian), sawopt::ArgumentError);
   REQUIRE(sawopt::evaluate(model, data, c.q, c.s).status == EvalStatus::ok);
@@ -277,6 +293,64 @@ TEST_CASE("spatial gradient: a linear function of S_F, differentiated, against f
     ++compared;
   }
   CHECK(compared >= 6);
+}
+
+TEST_CASE("spatial gradient: a linear function of S_F and S_M, differentiated, against finite differences") {
+  // phi = tr(C_F^T S_F) + tr(C_M^T S_M) for random C_F, C_M, and C_M alone: the moments' own
+  // sensitivities (their lever on S_F, the momenta about the base point, the weld's moment
+  // rows in the adjoint) by both routes.
+  std::mt19937_64 rng(777);
+  ref::SpatialRandomOptions options;
+  options.armature_probability = 0.3;
+  std::normal_distribution<double> normal;
+  int compared = 0;
+  for (int trial = 0; trial < 16; ++trial) {
+    const ref::SpatialRandomCase c = ref::random_spatial_case(rng, options);
+    const SpatialModel model(c.problem);
+    if (model.redundant_constraints() != 0) continue;
+    for (const SpatialSolver solver : {SpatialSolver::automatic, SpatialSolver::general}) {
+      SpatialData data(model), probe(model);
+      if (sawopt::evaluate(model, data, c.q, c.s, solver).status != EvalStatus::ok) continue;
+      const int jn = model.num_joints();
+      Eigen::Matrix<double, Eigen::Dynamic, 3> C_F(3 * jn, 3), C_M(3 * jn, 3);
+      for (Eigen::Index k = 0; k < C_F.size(); ++k) C_F.data()[k] = normal(rng);
+      for (Eigen::Index k = 0; k < C_M.size(); ++k) C_M.data()[k] = normal(rng);
+      const double scale = (C_F.cwiseAbs().maxCoeff() * data.result.S_F.cwiseAbs().maxCoeff() +
+                            C_M.cwiseAbs().maxCoeff() * data.result.S_M.cwiseAbs().maxCoeff()) *
+                           3 * jn;
+      for (const bool with_forces : {true, false}) {
+        const Eigen::Matrix<double, Eigen::Dynamic, 3> C_F_used = with_forces ? C_F : 0 * C_F;
+        auto phi = [&](const Eigen::VectorXd& q, double s_at) {
+          const SpatialEvaluation& e = sawopt::evaluate(model, probe, q, s_at, solver);
+          REQUIRE(e.status == EvalStatus::ok);
+          return (C_F_used.transpose() * e.S_F).trace() + (C_M.transpose() * e.S_M).trace();
+        };
+        const double h = 1e-6, s = std::clamp(c.s, 2 * h, 1 - 2 * h);
+        sawopt::evaluate(model, data, c.q, s, solver);
+        Eigen::VectorXd dphi_dq(jn);
+        double dphi_ds = 0;
+        sawopt::differentiate_S(model, data, C_F_used, C_M, dphi_dq, dphi_ds);
+        std::vector<Eigen::VectorXd> directions;
+        if (model.num_arms() == 1) {
+          for (int i = 0; i < jn; ++i) directions.push_back(Eigen::VectorXd::Unit(jn, i));
+        } else {
+          const Eigen::MatrixXd Cj = closure_jacobian(model, data.result);
+          Eigen::JacobiSVD<Eigen::MatrixXd> svd(Cj, Eigen::ComputeFullV);
+          if (jn <= Cj.rows()) continue;
+          directions.push_back(svd.matrixV().col(jn - 1));  // closure-keeping
+          REQUIRE((Cj * directions.back()).norm() < 1e-9);
+        }
+        for (const Eigen::VectorXd& t : directions) {
+          const double fd = (phi(c.q + h * t, s) - phi(c.q - h * t, s)) / (2 * h);
+          CHECK(std::abs(dphi_dq.dot(t) - fd) <= 1e-6 * scale);
+        }
+        const double fd_s = (phi(c.q, s + h) - phi(c.q, s - h)) / (2 * h);
+        CHECK(std::abs(dphi_ds - fd_s) <= 1e-6 * scale);
+        ++compared;
+      }
+    }
+  }
+  CHECK(compared >= 16);
 }
 
 }  // namespace

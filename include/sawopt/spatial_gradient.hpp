@@ -1,6 +1,6 @@
 #pragma once
 // Exact gradients of a spatial evaluation with respect to the joint angles and the blade
-// fraction (docs/model.md, Spatial arms: gradients).
+// fraction (docs/model.md, "Gradients in space").
 //
 // For a closed chain (two or more arms) the joint angles are not independent: a posture
 // must close. The gradient returned is that of the formulas evaluate() applies at any q
@@ -59,6 +59,15 @@ void differentiate_S_F(const SpatialModel& model, SpatialData& data,
                        const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3>>& dphi_dS_F,
                        Eigen::Ref<Eigen::VectorXd> dphi_dq, double& dphi_ds);
 
+/// The same for a scalar function phi of S_F and S_M (3J x 3, the joints' moments per unit
+/// impulse at C, about each joint's origin), given both derivatives: one adjoint solve and a
+/// fixed number of passes over the joints, whatever phi; allocates nothing. Same calling
+/// conditions and errors as differentiate_S_F().
+void differentiate_S(const SpatialModel& model, SpatialData& data,
+                     const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3>>& dphi_dS_F,
+                     const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3>>& dphi_dS_M,
+                     Eigen::Ref<Eigen::VectorXd> dphi_dq, double& dphi_ds);
+
 /// The Jacobian of every joint's force impulse (SpatialEvaluation::joint_forces_W read
 /// column by column: row 3 j + c is joint j's component c, in N s) with respect to (q, s):
 /// 3J x (J + 1), the last column d/ds. As differentiate_S_F(): after an ok evaluation, for
@@ -66,6 +75,12 @@ void differentiate_S_F(const SpatialModel& model, SpatialData& data,
 /// no allocation.
 void joint_forces_jacobian(const SpatialModel& model, SpatialData& data,
                            Eigen::Ref<Eigen::MatrixXd> jacobian);
+
+/// The Jacobian of every joint's moment impulse (SpatialEvaluation::joint_moments_W column by
+/// column, about each joint's origin, N m s) with respect to (q, s): 3J x (J + 1), as
+/// joint_forces_jacobian() (same conditions, errors and cost).
+void joint_moments_jacobian(const SpatialModel& model, SpatialData& data,
+                            Eigen::Ref<Eigen::MatrixXd> jacobian);
 
 /// The Jacobian of every grasp impulse with respect to (q, s): 6N x (J + 1), rows 6 a .. 6 a + 2
 /// arm a's grasp force (SpatialEvaluation::grasp_forces_W, N s), 6 a + 3 .. 6 a + 5 its moment

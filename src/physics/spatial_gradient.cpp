@@ -1,4 +1,5 @@
-// Exact gradients of F_imp, of the effective mass and of w_ii (spatial_gradient.hpp).
+// Exact gradients of F_imp, of the effective mass, of w_ii and of the joint and grasp impulses
+// (spatial_gradient.hpp).
 //
 // With K = [M G^T; G 0] (maximal coordinates v = (qdot, v_Tcom, omega_T), the welds G) the
 // impact solves K [U; -Lambda] = [B^T; 0] for the 3 columns of a unit impulse at C (U = U3,
@@ -19,8 +20,8 @@
 //    twists at O. With the wrench held: for joint i of arm a, f . (a_i x dv_O + (o_i x a_i) x
 //    d_omega) + m_O . (a_i x d_omega), (d_omega, dv_O) = V_last - V_i, plus d_omega_weld .
 //    ((a_i x (P_a - o_i)) x f) as P_a moves (zero where x satisfies the welds' angular rows,
-//    as every x passed here does: u, and the adjoint's Z_u, whose right-hand side Lambda_bar
-//    has no moment rows; kept so that the function is what its name says); for joint i of
+//    as u does; not for the adjoint's Z_u once Lambda_bar has moment rows, as the grasp
+//    moments' and the joint moments' sensitivities give it); for joint i of
 //    arm 0 also f_b . (omega_T x (a_i x (p_Tcom - o_i))) for every arm b (the tool's velocity
 //    at O moves with p_Tcom).
 //
@@ -46,6 +47,24 @@
 // K Z = [U_bar; Lambda_bar] (the adjoint, the same factorization as the impact),
 //     tr(U_bar^T dU) - tr(Lambda_bar^T dLambda) = tr(Z_u^T dB^T) - tr(Z_u^T dM U)
 //                                                + tr(Lambda^T dG Z_u) - tr(Z_mu^T dG U).    (G3)
+//
+// The joints' moments. Joint i's (link k of arm a) is, about o_k and per unit impulse,
+// S_M,i = G_k - r_k x S_F,i with G_k = sum_{b>=k} h_b - lambda_m,O, h_b = I_b omega_b + m_b c_b x
+// v_b the angular momentum of link b about O, lambda_m,O = lambda_m + (P_a - O) x lambda_f the
+// weld's moment about O and r_k = o_k - O (positions from O). For phi with V_bar = dphi/dS_M:
+//  (M1) the lever is a function of S_F: W_bar_i -= V_i x r_k, column by column;
+//  (M2) with X_b = sum_{i<=b} V_i over the arm, sum_k V_k . G_k = sum_b X_b . h_b - X_last .
+//       lambda_m,O, so U_bar_j += a_j . sum_{b>=j} [I_b X_b + c_b x y_b - o_j x y_b], y_b = m_b
+//       X_b x c_b (X_b . h_b for a unit rate of joint j), and Lambda_bar_a gets X_last in its
+//       moment rows and X_last x (P_a - O) in its force rows;
+//  (M3) the explicit part, U and Lambda held: turning joint i (i <= b) gives d omega_b =
+//       a_i x (omega_b - omega_i), dv_b as in (G2), dc_b = a_i x (c_b - o_i), dI_b = [a_i]x I_b -
+//       I_b [a_i]x, and moves P_a and the lever r_k (k > i) by a_i x (. - o_i). Contracted with
+//       X_b (and V_k) these are a_i . (suffix sums over b >= i, o_i, omega_i, v_O,i):
+//       (I_b omega_b) x X_b - omega_i x I_b X_b + m_b (c_b - o_i) x (v_b x X_b) + (v_b - v_O,i) x
+//       y_b - c_b (y_b . omega_i) + y_b (c_b . omega_i) - o_i x (y_b x omega_i), minus
+//       sum_{k>i} (o_k - o_i) x (S_F,k x V_k) and (P_a - o_i) x (lambda_f x X_last).
+// Then the one adjoint (G3) takes U_bar and Lambda_bar of both.
 
 #include <string>
 #include <vector>
@@ -300,9 +319,11 @@ void solve_adjoint_general(const SpatialModel& model, Scratch& w) {
 
 double add_adjoint_terms(const SpatialModel& model, Scratch& w, Eigen::VectorXd& dphi_dq);
 
-// The gradient of a scalar function phi of S_F, given W_bar = dphi/dS_F in w.W_bar:
-// (G2) and (G3) added into dphi_dq (sized J); returns dphi/ds.
-double add_gradient_through_S_F(const SpatialModel& model, Scratch& w, Eigen::VectorXd& dphi_dq) {
+// ---- Sensitivities of a scalar function phi of S_F (and S_M) ----
+
+// For W_bar = dphi/dS_F in w.W_bar: sets w.U_bar and w.Lambda_bar to S_F's sensitivities
+// and adds the explicit part (G2) into dphi_dq.
+void set_S_F_sensitivities(const SpatialModel& model, Scratch& w, Eigen::VectorXd& dphi_dq) {
   const SpatialProblem& p = model.problem();
   // U_bar and Lambda_bar; Q_b as prefix sums of W_bar over each arm.
   w.U_bar.setZero();
@@ -343,6 +364,104 @@ double add_gradient_through_S_F(const SpatialModel& model, Scratch& w, Eigen::Ve
       dphi_dq[i] += term;
     }
   }
+}
+
+// S_M's lever (M1): W_bar_k += dphi/dS_F through S_M,k = G_k - r_k x S_F,k, i.e. -V_k x r_k
+// per column, r_k = o_k - O.
+void fold_moment_lever(const SpatialModel& model, Scratch& w) {
+  for (int a = 0; a < model.num_arms(); ++a) {
+    const Eigen::Vector3d ref = model.base(a).p;
+    for (int k = 0; k < model.num_joints(a); ++k) {
+      const int i = model.joint_offset(a) + k;
+      const Eigen::Vector3d r = w.p_W_joint.col(i) - ref;
+      for (int c = 0; c < 3; ++c) {
+        w.W_bar.block<3, 1>(3 * i, c) -= w.V_bar.block<3, 1>(3 * i, c).cross(r);
+      }
+    }
+  }
+}
+
+// For V_bar = dphi/dS_M in w.V_bar (after fold_moment_lever and set_S_F_sensitivities): adds
+// S_M's sensitivities into w.U_bar and w.Lambda_bar, and its explicit part (M2)-(M3) into dphi_dq.
+void add_S_M_sensitivities(const SpatialModel& model, const SpatialEvaluation& result, Scratch& w,
+                           Eigen::VectorXd& dphi_dq) {
+  const SpatialProblem& p = model.problem();
+  for (int a = 0; a < model.num_arms(); ++a) {
+    const int first = model.joint_offset(a), count = model.num_joints(a);
+    const Eigen::Vector3d ref = model.base(a).p, P = w.p_W_last.col(a);
+    Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();  // X_b = sum of V_bar over the joints up to b
+    for (int k = 0; k < count; ++k) {
+      sum += w.V_bar.middleRows<3>(3 * (first + k));
+      w.V_prefix.middleRows<3>(3 * (first + k)) = sum;
+    }
+    const Eigen::Matrix3d lambda_f = w.Lambda3.middleRows<3>(6 * a);
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::Vector3d total = sum.col(c);
+      w.Lambda_bar.block<3, 1>(6 * a, c) += total.cross(P - ref);
+      w.Lambda_bar.block<3, 1>(6 * a + 3, c) += total;
+    }
+    // Suffix sums over the links b >= k, per column (positions from O; x = X_b,c, y = m x x c):
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::Vector3d total = sum.col(c);
+      Eigen::Vector3d Ix = Eigen::Vector3d::Zero();     // sum I_b x
+      Eigen::Vector3d y_sum = Eigen::Vector3d::Zero();  // sum y
+      Eigen::Vector3d c_y = Eigen::Vector3d::Zero();    // sum c x y
+      Eigen::Vector3d Iw_x = Eigen::Vector3d::Zero();   // sum (I_b omega_b) x x
+      Eigen::Vector3d c_vx = Eigen::Vector3d::Zero();   // sum m c x (v x x)
+      Eigen::Vector3d vx = Eigen::Vector3d::Zero();     // sum m v x x
+      Eigen::Vector3d v_y = Eigen::Vector3d::Zero();    // sum v x y
+      Eigen::Matrix3d c_yT = Eigen::Matrix3d::Zero();   // sum c y^T
+      Eigen::Vector3d o_SV = Eigen::Vector3d::Zero();   // sum over k > i of o_k x (S_F,k x V_k)
+      Eigen::Vector3d SV = Eigen::Vector3d::Zero();     // sum over k > i of S_F,k x V_k
+      for (int k = count - 1; k >= 0; --k) {
+        const int i = first + k;
+        const double m = p.arms[a].links[k].mass;
+        const Eigen::Vector3d cb = w.p_W_com.col(i) - ref, o = w.p_W_joint.col(i) - ref;
+        const Eigen::Vector3d axis = w.axis_W.col(i);
+        const Eigen::Vector3d x = w.V_prefix.block<3, 1>(3 * i, c);
+        const Eigen::Vector3d omega_i = w.omega[i].col(c), v_b = w.v_com[i].col(c);
+        const Eigen::Vector3d y = m * x.cross(cb);
+        const Eigen::Vector3d I_x = w.I_W_link[i] * x;
+        Ix += I_x;
+        y_sum += y;
+        c_y += cb.cross(y);
+        Iw_x += (w.I_W_link[i] * omega_i).cross(x);
+        c_vx += m * cb.cross(v_b.cross(x));
+        vx += m * v_b.cross(x);
+        v_y += v_b.cross(y);
+        c_yT.noalias() += cb * y.transpose();
+        // U_bar (M2): X_b . (angular momentum about O of link b for a unit rate of joint i).
+        w.U_bar(i, c) += axis.dot(Ix + c_y - o.cross(y_sum));
+        // Explicit (M3), U and Lambda held.
+        const Eigen::Vector3d v_O_i = v_b - omega_i.cross(cb);
+        const Eigen::Vector3d term = Iw_x - omega_i.cross(Ix) + c_vx - o.cross(vx) + v_y -
+                                     v_O_i.cross(y_sum) - c_yT * omega_i +
+                                     c_yT.transpose() * omega_i - o.cross(y_sum.cross(omega_i)) -
+                                     (o_SV - o.cross(SV)) -
+                                     (P - w.p_W_joint.col(i)).cross(lambda_f.col(c).cross(total));
+        dphi_dq[i] += axis.dot(term);
+        const Eigen::Vector3d S_V =
+            result.S_F.block<3, 1>(3 * i, c).cross(w.V_bar.block<3, 1>(3 * i, c));
+        SV += S_V;
+        o_SV += o.cross(S_V);
+      }
+    }
+  }
+}
+
+// The gradient of a scalar function phi of S_F, given W_bar = dphi/dS_F in w.W_bar:
+// (G2) and (G3) added into dphi_dq (sized J); returns dphi/ds.
+double add_gradient_through_S_F(const SpatialModel& model, Scratch& w, Eigen::VectorXd& dphi_dq) {
+  set_S_F_sensitivities(model, w, dphi_dq);
+  return add_adjoint_terms(model, w, dphi_dq);
+}
+
+// The same for a function of S_F and S_M, given dphi/dS_M in w.V_bar too (W_bar is changed).
+double add_gradient_through_S(const SpatialModel& model, const SpatialEvaluation& result,
+                              Scratch& w, Eigen::VectorXd& dphi_dq) {
+  fold_moment_lever(model, w);
+  set_S_F_sensitivities(model, w, dphi_dq);
+  add_S_M_sensitivities(model, result, w, dphi_dq);
   return add_adjoint_terms(model, w, dphi_dq);
 }
 
@@ -476,6 +595,31 @@ void differentiate_S_F(const SpatialModel& model, SpatialData& data,
   dphi_dq = w.phi_dq;
 }
 
+void differentiate_S(const SpatialModel& model, SpatialData& data,
+                     const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3>>& dphi_dS_F,
+                     const Eigen::Ref<const Eigen::Matrix<double, Eigen::Dynamic, 3>>& dphi_dS_M,
+                     Eigen::Ref<Eigen::VectorXd> dphi_dq, double& dphi_ds) {
+  constexpr const char* kFunction = "sawopt::differentiate_S";
+  check_evaluated(kFunction, model, data);
+  const auto check_derivative = [&](const char* name, const auto& derivative) {
+    detail::check_size(kFunction, name, derivative.rows(), 3 * model.num_joints(),
+                       "the spatial model", "3 SpatialModel::num_joints()");
+    if (!derivative.allFinite()) {
+      detail::throw_argument(kFunction, std::string(name) + " must be finite");
+    }
+  };
+  check_derivative("dphi_dS_F", dphi_dS_F);
+  check_derivative("dphi_dS_M", dphi_dS_M);
+  detail::check_size(kFunction, "dphi_dq", dphi_dq.size(), model.num_joints(),
+                     "the spatial model", "SpatialModel::num_joints()");
+  SpatialData::Scratch& w = data.scratch();
+  w.W_bar = dphi_dS_F;
+  w.V_bar = dphi_dS_M;
+  w.phi_dq.setZero();
+  dphi_ds = add_gradient_through_S(model, data.result, w, w.phi_dq);
+  dphi_dq = w.phi_dq;
+}
+
 void joint_forces_jacobian(const SpatialModel& model, SpatialData& data,
                            Eigen::Ref<Eigen::MatrixXd> jacobian) {
   const int jn = model.num_joints();
@@ -492,6 +636,28 @@ void joint_forces_jacobian(const SpatialModel& model, SpatialData& data,
     const double ds = add_gradient_through_S_F(model, w, w.phi_dq);
     w.W_bar.row(row).setZero();
     const double along_n = out.S_F.row(row).dot(nW);
+    jacobian.row(row).head(jn) = w.phi_dq.transpose() - along_n * w.d_mobility.transpose();
+    jacobian(row, jn) = ds - along_n * dF_imp_ds;
+  }
+}
+
+void joint_moments_jacobian(const SpatialModel& model, SpatialData& data,
+                            Eigen::Ref<Eigen::MatrixXd> jacobian) {
+  const int jn = model.num_joints();
+  SpatialData::Scratch& w = data.scratch();
+  // M_j = S_M,j F_ext with F_ext = -F_imp n: dM_j = dS_M,j F_ext - (S_M,j n) dF_imp.
+  const double dF_imp_ds = start_jacobian("sawopt::joint_moments_jacobian", model, data, jacobian,
+                                          3 * jn, "3 SpatialModel::num_joints()");
+  const SpatialEvaluation& out = data.result;
+  const Eigen::Vector3d& nW = model.n_W();
+  w.V_bar.setZero();
+  for (int row = 0; row < 3 * jn; ++row) {
+    w.W_bar.setZero();  // add_gradient_through_S folds S_M's lever into it
+    w.V_bar.row(row) = out.F_ext_W.transpose();  // phi = (S_M F_ext)_row, F_ext held
+    w.phi_dq.setZero();
+    const double ds = add_gradient_through_S(model, out, w, w.phi_dq);
+    w.V_bar.row(row).setZero();
+    const double along_n = out.S_M.row(row).dot(nW);
     jacobian.row(row).head(jn) = w.phi_dq.transpose() - along_n * w.d_mobility.transpose();
     jacobian(row, jn) = ds - along_n * dF_imp_ds;
   }

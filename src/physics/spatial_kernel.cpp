@@ -265,6 +265,8 @@ SpatialData::Scratch::Scratch(const SpatialModel& model)
   phi_dq.resize(joints);
   W_bar.resize(3 * joints, 3);
   Q_prefix.resize(3 * joints, 3);
+  V_bar.resize(3 * joints, 3);
+  V_prefix.resize(3 * joints, 3);
   U_bar.resize(n, 3);
   Lambda_bar.resize(6 * arms, 3);
   Z_u.resize(n, 3);

@@ -161,6 +161,8 @@ struct SpatialData::Scratch {
   Eigen::VectorXd phi_dq;      ///< J: the gradient of one function being built
   MatrixX3 W_bar;     ///< 3J x 3: dphi/dS_F of the function differentiated (w_ii's, or given)
   MatrixX3 Q_prefix;  ///< 3J x 3: per link b, the sum of W_bar over the joints up to b
+  MatrixX3 V_bar;     ///< 3J x 3: dphi/dS_M of the function differentiated (given)
+  MatrixX3 V_prefix;  ///< 3J x 3: per link b, the sum of V_bar over the joints up to b
   MatrixX3 U_bar;     ///< (J+6) x 3: the function's sensitivity to U3
   MatrixX3 Lambda_bar;  ///< 6N x 3: the function's sensitivity to -Lambda3
   MatrixX3 Z_u;       ///< (J+6) x 3: the adjoint's coordinate part
