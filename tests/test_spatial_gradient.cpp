@@ -245,65 +245,18 @@ TEST_CASE("spatial gradient: zeros where the evaluation is not ok, and its argum
   CHECK_THROWS_AS(sawopt::differentiate_S_F(model, data, dphi, dphi_dq, dphi_ds), sawopt::ArgumentError);
 }
 
-TEST_CASE("spatial gradient: a linear function of S_F, differentiated, against finite differences") {
-  // phi = tr(C^T S_F) for a random C: the adjoint with a right-hand side unlike w_ii's.
-  std::mt19937_64 rng(4242);
-  ref::SpatialRandomOptions options;
-  options.min_arms = 2;
-  options.min_joints = 6;
-  std::normal_distribution<double> normal;
-  int compared = 0;
-  for (int trial = 0; trial < 10; ++trial) {
-    const ref::SpatialRandomCase c = ref::random_spatial_case(rng, options);
-    const SpatialModel model(c.problem);
-    if (model.redundant_constraints() != 0) continue;
-    SpatialData data(model), probe(model);
-    if (sawopt::evaluate(model, data, c.q, c.s).status != EvalStatus::ok) continue;
-    const int jn = model.num_joints();
-    Eigen::Matrix<double, Eigen::Dynamic, 3> C(3 * jn, 3);
-    for (Eigen::Index k = 0; k < C.size(); ++k) C.data()[k] = normal(rng);
-    Eigen::VectorXd dphi_dq(jn);
-    double dphi_ds = 0;
-    sawopt::differentiate_S_F(model, data, C, dphi_dq, dphi_ds);
-    const double h = 1e-6, s = std::clamp(c.s, 2 * h, 1 - 2 * h);
-    auto phi = [&](const Eigen::VectorXd& q, double s_at) {
-      const SpatialEvaluation& e = sawopt::evaluate(model, probe, q, s_at);
-      REQUIRE(e.status == EvalStatus::ok);
-      return (C.transpose() * e.S_F).trace();
-    };
-    const double scale = C.cwiseAbs().maxCoeff() * data.result.S_F.cwiseAbs().maxCoeff() * 3 * jn;
-    if (model.num_arms() == 1) {
-      for (int i = 0; i < jn; ++i) {
-        const Eigen::VectorXd t = Eigen::VectorXd::Unit(jn, i);
-        const double fd = (phi(c.q + h * t, c.s) - phi(c.q - h * t, c.s)) / (2 * h);
-        CHECK(std::abs(dphi_dq[i] - fd) <= 1e-6 * scale);
-      }
-    } else {
-      const Eigen::MatrixXd Cj = closure_jacobian(model, data.result);
-      Eigen::JacobiSVD<Eigen::MatrixXd> svd(Cj, Eigen::ComputeFullV);
-      const Eigen::VectorXd t = svd.matrixV().col(jn - 1);  // closure-keeping (jn > 6(N-1))
-      REQUIRE((Cj * t).norm() < 1e-9);
-      const double fd = (phi(c.q + h * t, c.s) - phi(c.q - h * t, c.s)) / (2 * h);
-      CHECK(std::abs(dphi_dq.dot(t) - fd) <= 1e-6 * scale);
-    }
-    sawopt::evaluate(model, data, c.q, s);
-    sawopt::differentiate_S_F(model, data, C, dphi_dq, dphi_ds);
-    const double fd_s = (phi(c.q, s + h) - phi(c.q, s - h)) / (2 * h);
-    CHECK(std::abs(dphi_ds - fd_s) <= 1e-6 * scale);
-    ++compared;
-  }
-  CHECK(compared >= 6);
-}
-
-TEST_CASE("spatial gradient: a linear function of S_F and S_M, differentiated, against finite differences") {
-  // phi = tr(C_F^T S_F) + tr(C_M^T S_M) for random C_F, C_M, and C_M alone: the moments' own
-  // sensitivities (their lever on S_F, the momenta about the base point, the weld's moment
-  // rows in the adjoint) by both routes.
+TEST_CASE("spatial gradient: linear functions of S_F and S_M, differentiated, against finite differences") {
+  // phi = tr(C_F^T S_F) through differentiate_S_F (an adjoint with a right-hand side unlike
+  // w_ii's), tr(C_F^T S_F) + tr(C_M^T S_M) and tr(C_M^T S_M) alone through differentiate_S
+  // (the moments' own sensitivities: their lever on S_F, the momenta about the base point,
+  // the weld's moment rows in the adjoint), for random C_F, C_M, by both routes.
   std::mt19937_64 rng(777);
   ref::SpatialRandomOptions options;
   options.armature_probability = 0.3;
+  options.min_joints = 6;  // closed chains keep closure-keeping directions
   std::normal_distribution<double> normal;
-  int compared = 0;
+  enum class Function { forces, both, moments };
+  int compared = 0, closed = 0;
   for (int trial = 0; trial < 16; ++trial) {
     const ref::SpatialRandomCase c = ref::random_spatial_case(rng, options);
     const SpatialModel model(c.problem);
@@ -318,27 +271,36 @@ TEST_CASE("spatial gradient: a linear function of S_F and S_M, differentiated, a
       const double scale = (C_F.cwiseAbs().maxCoeff() * data.result.S_F.cwiseAbs().maxCoeff() +
                             C_M.cwiseAbs().maxCoeff() * data.result.S_M.cwiseAbs().maxCoeff()) *
                            3 * jn;
-      for (const bool with_forces : {true, false}) {
-        const Eigen::Matrix<double, Eigen::Dynamic, 3> C_F_used = with_forces ? C_F : 0 * C_F;
+      for (const Function function : {Function::forces, Function::both, Function::moments}) {
+        CAPTURE(trial);
+        CAPTURE(static_cast<int>(function));
+        const double uses_F = function == Function::moments ? 0 : 1;
+        const double uses_M = function == Function::forces ? 0 : 1;
         auto phi = [&](const Eigen::VectorXd& q, double s_at) {
           const SpatialEvaluation& e = sawopt::evaluate(model, probe, q, s_at, solver);
           REQUIRE(e.status == EvalStatus::ok);
-          return (C_F_used.transpose() * e.S_F).trace() + (C_M.transpose() * e.S_M).trace();
+          return uses_F * (C_F.transpose() * e.S_F).trace() +
+                 uses_M * (C_M.transpose() * e.S_M).trace();
         };
         const double h = 1e-6, s = std::clamp(c.s, 2 * h, 1 - 2 * h);
         sawopt::evaluate(model, data, c.q, s, solver);
         Eigen::VectorXd dphi_dq(jn);
         double dphi_ds = 0;
-        sawopt::differentiate_S(model, data, C_F_used, C_M, dphi_dq, dphi_ds);
+        if (function == Function::forces) {
+          sawopt::differentiate_S_F(model, data, C_F, dphi_dq, dphi_ds);
+        } else {
+          sawopt::differentiate_S(model, data, uses_F * C_F, C_M, dphi_dq, dphi_ds);
+        }
         std::vector<Eigen::VectorXd> directions;
         if (model.num_arms() == 1) {
           for (int i = 0; i < jn; ++i) directions.push_back(Eigen::VectorXd::Unit(jn, i));
         } else {
           const Eigen::MatrixXd Cj = closure_jacobian(model, data.result);
-          Eigen::JacobiSVD<Eigen::MatrixXd> svd(Cj, Eigen::ComputeFullV);
           if (jn <= Cj.rows()) continue;
+          Eigen::JacobiSVD<Eigen::MatrixXd> svd(Cj, Eigen::ComputeFullV);
           directions.push_back(svd.matrixV().col(jn - 1));  // closure-keeping
           REQUIRE((Cj * directions.back()).norm() < 1e-9);
+          ++closed;
         }
         for (const Eigen::VectorXd& t : directions) {
           const double fd = (phi(c.q + h * t, s) - phi(c.q - h * t, s)) / (2 * h);
@@ -350,7 +312,8 @@ TEST_CASE("spatial gradient: a linear function of S_F and S_M, differentiated, a
       }
     }
   }
-  CHECK(compared >= 16);
+  CHECK(compared >= 30);
+  CHECK(closed >= 12);
 }
 
 }  // namespace

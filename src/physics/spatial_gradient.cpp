@@ -527,6 +527,38 @@ double start_jacobian(const char* function, const SpatialModel& model, SpatialDa
   return dF_dnAn * dnAn_ds;
 }
 
+// Every joint's force impulse F_j = S_F,j F_ext (moments false) or moment impulse M_j =
+// S_M,j F_ext (moments true), F_ext = -F_imp n: dF_j = dS_F,j F_ext - (S_F,j n) dF_imp, one
+// adjoint per row with F_ext held, plus F_imp's own change.
+void joint_impulses_jacobian(const char* function, bool moments, const SpatialModel& model,
+                             SpatialData& data, Eigen::Ref<Eigen::MatrixXd> jacobian) {
+  const int jn = model.num_joints();
+  SpatialData::Scratch& w = data.scratch();
+  const double dF_imp_ds =
+      start_jacobian(function, model, data, jacobian, 3 * jn, "3 SpatialModel::num_joints()");
+  const SpatialEvaluation& out = data.result;
+  const Eigen::Vector3d& nW = model.n_W();
+  Scratch::MatrixX3& dphi_dS = moments ? w.V_bar : w.W_bar;
+  const Eigen::Matrix<double, Eigen::Dynamic, 3>& S = moments ? out.S_M : out.S_F;
+  w.W_bar.setZero();
+  w.V_bar.setZero();
+  for (int row = 0; row < 3 * jn; ++row) {
+    dphi_dS.row(row) = out.F_ext_W.transpose();  // phi = (S F_ext)_row
+    w.phi_dq.setZero();
+    double ds = 0;
+    if (moments) {
+      ds = add_gradient_through_S(model, out, w, w.phi_dq);
+      w.W_bar.setZero();  // which S_M's lever was folded into
+    } else {
+      ds = add_gradient_through_S_F(model, w, w.phi_dq);
+    }
+    dphi_dS.row(row).setZero();
+    const double along_n = S.row(row).dot(nW);
+    jacobian.row(row).head(jn) = w.phi_dq.transpose() - along_n * w.d_mobility.transpose();
+    jacobian(row, jn) = ds - along_n * dF_imp_ds;
+  }
+}
+
 }  // namespace
 
 SpatialGradient::SpatialGradient(const SpatialModel& model)
@@ -622,45 +654,12 @@ void differentiate_S(const SpatialModel& model, SpatialData& data,
 
 void joint_forces_jacobian(const SpatialModel& model, SpatialData& data,
                            Eigen::Ref<Eigen::MatrixXd> jacobian) {
-  const int jn = model.num_joints();
-  SpatialData::Scratch& w = data.scratch();
-  // F_j = S_F,j F_ext with F_ext = -F_imp n: dF_j = dS_F,j F_ext - (S_F,j n) dF_imp.
-  const double dF_imp_ds = start_jacobian("sawopt::joint_forces_jacobian", model, data, jacobian,
-                                          3 * jn, "3 SpatialModel::num_joints()");
-  const SpatialEvaluation& out = data.result;
-  const Eigen::Vector3d& nW = model.n_W();
-  w.W_bar.setZero();
-  for (int row = 0; row < 3 * jn; ++row) {
-    w.W_bar.row(row) = out.F_ext_W.transpose();  // phi = (S_F F_ext)_row, F_ext held
-    w.phi_dq.setZero();
-    const double ds = add_gradient_through_S_F(model, w, w.phi_dq);
-    w.W_bar.row(row).setZero();
-    const double along_n = out.S_F.row(row).dot(nW);
-    jacobian.row(row).head(jn) = w.phi_dq.transpose() - along_n * w.d_mobility.transpose();
-    jacobian(row, jn) = ds - along_n * dF_imp_ds;
-  }
+  joint_impulses_jacobian("sawopt::joint_forces_jacobian", false, model, data, jacobian);
 }
 
 void joint_moments_jacobian(const SpatialModel& model, SpatialData& data,
                             Eigen::Ref<Eigen::MatrixXd> jacobian) {
-  const int jn = model.num_joints();
-  SpatialData::Scratch& w = data.scratch();
-  // M_j = S_M,j F_ext with F_ext = -F_imp n: dM_j = dS_M,j F_ext - (S_M,j n) dF_imp.
-  const double dF_imp_ds = start_jacobian("sawopt::joint_moments_jacobian", model, data, jacobian,
-                                          3 * jn, "3 SpatialModel::num_joints()");
-  const SpatialEvaluation& out = data.result;
-  const Eigen::Vector3d& nW = model.n_W();
-  w.V_bar.setZero();
-  for (int row = 0; row < 3 * jn; ++row) {
-    w.W_bar.setZero();  // add_gradient_through_S folds S_M's lever into it
-    w.V_bar.row(row) = out.F_ext_W.transpose();  // phi = (S_M F_ext)_row, F_ext held
-    w.phi_dq.setZero();
-    const double ds = add_gradient_through_S(model, out, w, w.phi_dq);
-    w.V_bar.row(row).setZero();
-    const double along_n = out.S_M.row(row).dot(nW);
-    jacobian.row(row).head(jn) = w.phi_dq.transpose() - along_n * w.d_mobility.transpose();
-    jacobian(row, jn) = ds - along_n * dF_imp_ds;
-  }
+  joint_impulses_jacobian("sawopt::joint_moments_jacobian", true, model, data, jacobian);
 }
 
 void grasp_impulses_jacobian(const SpatialModel& model, SpatialData& data,
