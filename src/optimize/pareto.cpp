@@ -202,7 +202,7 @@ constexpr double kTieBreak = 1e-3;
 
 // Subproblem levels: the anchors and lexicographic anchors are negative, eps levels >= 1.
 constexpr int kAnchorF = -1, kAnchorW = -2, kLexW = -3, kLexF = -4, kLexFBack = -5, kClimbF = -6,
-              kDescendW = -7;
+              kDescendW = -7, kMarchF = -8;
 // The local stages' budgets of the steps that refine an anchor (Solver::climb_ends).
 constexpr int kClimbBudget = 5;
 
@@ -225,6 +225,11 @@ struct Task {
   bool local_only = false;
   // The local stages' budgets (polish_evaluations, refine_iterations) times this.
   int local_budget = 1;
+  // Local-only tasks: both local stages (SLSQP, then Ipopt) from every start, then the
+  // best (else Ipopt from the best SLSQP answer alone): for starts across a fold
+  // (Solver::add_starts_across_folds), where SLSQP ends a hair infeasible or below another
+  // start and Ipopt from it goes on to the best F_imp.
+  bool refine_every_start = false;
 };
 
 struct TaskResult {
@@ -290,10 +295,18 @@ TaskResult global_stage(StanceEvaluator& ev, const Task& t, const Archive& ar, d
   const int n = prob.dimension();
   std::vector<double> g(prob.num_constraints());
   double best_f = INFINITY;
+  // A local-only task's least-violating point, for the refinement when none is feasible.
+  double least_violation = INFINITY;
+  std::vector<double> least_violating;
   auto consider = [&](const std::vector<double>& x) {
     const double f = prob.evaluate(x.data(), g.data(), nullptr, nullptr);
     ++r.evaluations;
-    if (*std::max_element(g.begin(), g.end()) <= kFeasibility && f < best_f) {
+    const double violation = *std::max_element(g.begin(), g.end());
+    if (violation < least_violation) {
+      least_violation = violation;
+      least_violating = x;
+    }
+    if (violation <= kFeasibility && f < best_f) {
       best_f = f;
       r.x = x;
       r.found = true;
@@ -323,7 +336,9 @@ TaskResult global_stage(StanceEvaluator& ev, const Task& t, const Archive& ar, d
     if (polished.feasible) consider(polished.x);
   }
   if (!r.found) {
-    r.x = t.local_only ? std::vector<double>() : global.result.x;
+    // Ipopt may restore feasibility where SLSQP did not: from a stance across a fold
+    // (Solver::add_starts_across_folds), Ipopt reached F_imp 102.8 where SLSQP ended infeasible.
+    r.x = t.local_only ? least_violating : global.result.x;
     return r;
   }
   const StanceValue& v = ev.evaluate(r.x.data(), t.branch, false);
@@ -415,7 +430,37 @@ std::vector<TaskResult> run_subproblems(const std::vector<Task>& subproblems, in
   auto global_of = [&](int i, int thread) {
     Task t = subproblems[i / branches];
     t.branch = static_cast<unsigned>(i % branches);
-    global[i] = global_stage(evaluators[thread], t, archives[t.branch], F_scale, w_scale, opt, stop);
+    if (!(t.refine_every_start && t.local_only)) {
+      global[i] = global_stage(evaluators[thread], t, archives[t.branch], F_scale, w_scale, opt, stop);
+      return;
+    }
+    // Both local stages from each start on this branch; the best answer, every start's
+    // evaluations and the last Ipopt outcome.
+    TaskResult best;
+    long evaluations = 0;
+    for (const Task::Start& st : subproblems[i / branches].starts) {
+      if (st.branch != t.branch) continue;
+      Task one = t;
+      one.starts = {st};
+      TaskResult r = global_stage(evaluators[thread], one, archives[t.branch], F_scale, w_scale, opt, stop);
+      refine_stage(evaluators[thread], one, F_scale, w_scale, opt, stop, r);
+      evaluations += r.evaluations;
+      const bool better = r.found && (!best.found || (t.goal == Goal::max_F_imp ? r.F > best.F : r.w < best.w));
+      if (better || best.x.empty()) {
+        const bool cut = best.cut_short;
+        best = std::move(r);
+        best.cut_short |= cut;
+      } else {
+        best.cut_short |= r.cut_short;
+      }
+    }
+    best.evaluations = evaluations;
+    global[i] = std::move(best);
+  };
+  // Subproblem k's refinement, unless its global stages refined every start.
+  auto refine_of = [&](int k, int thread) {
+    if (!(subproblems[k].refine_every_start && subproblems[k].local_only))
+      refine_stage(evaluators[thread], chosen[k], F_scale, w_scale, opt, stop, out[k]);
   };
   if (ns >= threads) {
     // A subproblem per item, its branches' global stages then its refinement: while one
@@ -423,7 +468,7 @@ std::vector<TaskResult> run_subproblems(const std::vector<Task>& subproblems, in
     detail::parallel_for(ns, threads, [&](int k, int thread) {
       for (int b = 0; b < branches; ++b) global_of(k * branches + b, thread);
       choose(k);
-      refine_stage(evaluators[thread], chosen[k], F_scale, w_scale, opt, stop, out[k]);
+      refine_of(k, thread);
       if (!out[k].cut_short) progress.step(thread);
     });
     return out;
@@ -433,7 +478,7 @@ std::vector<TaskResult> run_subproblems(const std::vector<Task>& subproblems, in
   detail::parallel_for(ns * branches, threads, global_of);
   for (int k = 0; k < ns; ++k) choose(k);
   detail::parallel_for(ns, threads, [&](int k, int thread) {
-    refine_stage(evaluators[thread], chosen[k], F_scale, w_scale, opt, stop, out[k]);
+    refine_of(k, thread);
     if (!out[k].cut_short) progress.step(thread);
   });
   return out;
@@ -448,6 +493,7 @@ std::string origin_of(int level) {
     case kLexFBack: return "anchor F_imp, then least w_ii, then best F_imp";
     case kClimbF: return "anchor F_imp, climbed from the front's top";
     case kDescendW: return "anchor w_ii, descended from the front's bottom";
+    case kMarchF: return "front's top, continued to more F_imp";
     default: return "eps " + std::to_string(level);
   }
 }
@@ -594,7 +640,72 @@ class Solver {
     }
   }
 
-  // 3c. Both ends again. An anchor's global stage can end on a worse local optimum than
+  // 3c. The front continued past its top. The F_imp anchor's global stage can end far below
+  // the front's upper reach (on a random 2 x 4-link rate-limited cell with 13 stance
+  // coordinates, at F_imp 37.6 while the front goes on to 65 and beyond), and the levels
+  // then stop where they meet it. So, from the front's top: "least w_ii s.t. F_imp >= (1 +
+  // step) F_top", local stages only, both from every start, started from the top's stance
+  // on its branch and across its arms' folds (add_starts_across_folds). The step grows by
+  // kMarchGrow after each gain and halves after each miss; the march ends after
+  // kMarchMisses misses in a row or kMarchSteps subproblems: continuation from the
+  // neighbour, as the eps levels follow the front. (Where the top is the end of the front,
+  // as on the paper's cells, it costs kMarchMisses local subproblems.)
+  void march_top() {
+    constexpr int kMarchSteps = 12, kMarchMisses = 2;
+    constexpr double kMarchFirstStep = 0.05, kMarchGrow = 1.5;
+    double step = kMarchFirstStep;
+    for (int k = 0, misses = 0; k < kMarchSteps && misses < kMarchMisses && !stop_.reached(); ++k) {
+      const std::vector<Eigen::Vector2d> objectives = found_objectives();
+      const std::vector<int> front = non_dominated(objectives);
+      if (front.empty()) break;
+      const Found& top = found_[front.back()];
+      const double F_top = top.r.F;
+      Task march{Goal::min_w_ii, 0u, F_top + step * std::max(std::abs(F_top), 1e-6 * F_scale_),
+                 kMarchF};
+      add_starts_across_folds(top.r.x, top.t.branch, march.starts);
+      march.local_only = true;
+      march.refine_every_start = true;
+      const std::vector<int> got = run_batch({march});
+      if (got[0] >= 0 && found_[got[0]].r.F > F_top) {
+        step *= kMarchGrow;
+        misses = 0;
+      } else {
+        step /= 2;
+        ++misses;
+      }
+    }
+  }
+
+  // Stance x of `branch` as a start on its own branch, and on the branches that flip the elbow
+  // of every subset of the arms whose last two links are near their fold or full stretch
+  // (either reach row of the arm within kNearFold of 0, in cos(elbow)). There the two elbow
+  // branches meet, and a local optimum against that boundary on one branch goes on on the
+  // other: the same stance on the other branch is nearly the same posture, but the local
+  // stages, whose coordinates are singular at the fold (the last two joints vary like the
+  // square root of the distance to it), stall on the way in. On a random 2 x 4-link
+  // rate-limited cell the best F_imp was at such a fold, at 49 on one branch and 102.8
+  // from the same stances on the other.
+  void add_starts_across_folds(const std::vector<double>& x, unsigned branch,
+                               std::vector<Task::Start>& starts) {
+    constexpr double kNearFold = 1e-3;
+    starts.push_back({x, branch});
+    const StanceValue& v = evaluators_[0].evaluate(x.data(), branch, false);
+    if (v.status != EvalStatus::ok) return;
+    unsigned near = 0;
+    for (int a = 0; a < model_.num_arms(); ++a) {
+      const double reach = std::max(v.g[a * kConstraintsPerArm], v.g[a * kConstraintsPerArm + 1]);
+      if (reach > -kNearFold) near |= 1u << a;
+    }
+    // Every non-empty subset of `near`; on the other branch, the stroke's rates of the
+    // stance's posture there (fit_stroke).
+    for (unsigned flip = near; flip != 0; flip = (flip - 1) & near) {
+      std::vector<double> across = x;
+      evaluators_[0].fit_stroke(across.data(), branch ^ flip);
+      starts.push_back({std::move(across), branch ^ flip});
+    }
+  }
+
+  // 3d. Both ends again. An anchor's global stage can end on a worse local optimum than
   // the levels next to it reach from their neighbours' starts (on a random 2 x 4-link
   // rate-limited cell with 13 stance coordinates, two thirds of the best F_imp; on a random
   // 3-arm cell, a least w_ii 5 % above the best known). So each anchor's subproblem runs
@@ -602,11 +713,15 @@ class Solver {
   // the kClimbStarts points of the front nearest that end, and again while that gains; the
   // anchors are then the best found. (On that 13-coordinate cell one climb at 1x the
   // budgets gained 2.5 % and stopped short of the best known F_imp; at 3x one climb
-  // reached it.) A better least w_ii gets its lexicographic anchor again, from it.
-  void climb_ends() {
+  // reached it.) The F_imp climb starts also across the folds of those points' arms
+  // (add_starts_across_folds) and takes both local stages from every start. A better least
+  // w_ii gets its lexicographic anchor again, from it. With descend_w false, the F_imp end
+  // alone: again after lexicographic_F_anchor when that raised the best F_imp (its answer
+  // may stop against a fold that a climb from it crosses).
+  void climb_ends(bool descend_w = true) {
     constexpr int kClimbs = 3;
     constexpr std::size_t kClimbStarts = 3;
-    bool climb_F = true, climb_w = true, w_gained = false;
+    bool climb_F = true, climb_w = descend_w, w_gained = false;
     for (int round = 0; round < kClimbs && (climb_F || climb_w) && !stop_.reached(); ++round) {
       const std::vector<Eigen::Vector2d> objectives = found_objectives();
       const std::vector<int> front = non_dominated(objectives);
@@ -614,8 +729,9 @@ class Solver {
       std::vector<Task> batch;
       if (climb_F) {
         Task top{Goal::max_F_imp, 0u, INFINITY, kClimbF};
-        for (std::size_t i = front.size(); i-- > 0 && top.starts.size() < kClimbStarts;)
-          top.starts.push_back({found_[front[i]].r.x, found_[front[i]].t.branch});
+        top.refine_every_start = true;
+        for (std::size_t i = front.size(), used = 0; i-- > 0 && used < kClimbStarts; ++used)
+          add_starts_across_folds(found_[front[i]].r.x, found_[front[i]].t.branch, top.starts);
         batch.push_back(std::move(top));
       }
       if (climb_w) {
@@ -653,33 +769,36 @@ class Solver {
     }
   }
 
-  // 3d. The lexicographic anchor at the best F_imp, last, when the front below it is known.
+  // 3e. The lexicographic anchor at the best F_imp, last, when the front below it is known.
   // Where the best F_imp is the effective-mass bound's, F_imp = bound on a whole plateau of
   // stances and "maximise F_imp" ends anywhere on it: on the single arm at w_ii = 0.72
   // while 0.43 exists. "Least w_ii s.t. F_imp >= the best" does not work there: it is a
   // slab as thin as its tolerance against the bound itself, and neither SLSQP nor Ipopt was
   // measured to move in it. So kLexF maximises F_imp - kTieBreak (w_ii)^2 (scaled), which on
   // a plateau is the least w_ii at the best F_imp and elsewhere gives up at most a little
-  // F_imp; started from the anchor and from its neighbour on the front. Then kLexFBack, the
+  // F_imp; started from the anchor and from its neighbour on the front (and across their
+  // arms' folds, add_starts_across_folds). Then kLexFBack, the
   // best F_imp at kLexF's w_ii, from kLexF's point, climbs back what kLexF gave up.
   void lexicographic_F_anchor() {
     if (stop_.reached()) return;
     const Found fa = found_[F_anchor_];
     const std::vector<Eigen::Vector2d> objectives = found_objectives();
     const std::vector<int> front = non_dominated(objectives);
-    Task least_w{Goal::max_F_imp, 0u, INFINITY, kLexF, {{fa.r.x, fa.t.branch}}, kTieBreak};
+    Task least_w{Goal::max_F_imp, 0u, INFINITY, kLexF, {}, kTieBreak};
     least_w.local_budget = kClimbBudget;
+    add_starts_across_folds(fa.r.x, fa.t.branch, least_w.starts);
     for (size_t i = front.size(); i-- > 0;) {
       const Found& f = found_[front[i]];
       if (f.r.F < fa.r.F * (1 - 1e-9)) {
-        least_w.starts.push_back({f.r.x, f.t.branch});
+        add_starts_across_folds(f.r.x, f.t.branch, least_w.starts);
         break;
       }
     }
     const std::vector<int> near = run_batch({least_w});
     if (near[0] >= 0 && !stop_.reached()) {
       const Found n = found_[near[0]];
-      Task back{Goal::max_F_imp, 0u, n.r.w, kLexFBack, {{n.r.x, n.t.branch}}};
+      Task back{Goal::max_F_imp, 0u, n.r.w, kLexFBack};
+      add_starts_across_folds(n.r.x, n.t.branch, back.starts);
       back.local_budget = kClimbBudget;
       run_batch({back});
     }
@@ -735,6 +854,12 @@ class Solver {
   }
 
   ParetoSet& result() { return out_; }
+  // The best F_imp found so far.
+  double best_F_imp() const {
+    double best = -INFINITY;
+    for (const Found& f : found_) best = std::max(best, f.r.F);
+    return best;
+  }
   detail::ProgressReporter& progress() { return progress_; }
 
  private:
@@ -803,8 +928,11 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
   const int levels = opt.points - 2;
   const int even = solver.even_levels(levels);
   solver.adaptive_rounds(even, levels, opt.points + opt.points / 4);
+  solver.march_top();
   solver.climb_ends();
+  const double F_before_lexicographic = solver.best_F_imp();
   solver.lexicographic_F_anchor();
+  if (solver.best_F_imp() > F_before_lexicographic * (1 + 1e-6)) solver.climb_ends(false);
   solver.verify_and_filter();
   summarise(out);
   solver.progress().finish(out.status == SolveStatus::cut_short);
