@@ -21,6 +21,7 @@
 #include <functional>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <random>
 #include <set>
 #include <sstream>
@@ -767,4 +768,78 @@ TEST_CASE("optimizer: two points asked for, the least accepted, give a feasible 
   REQUIRE(set.status == SolveStatus::ok);
   CHECK(set.points.size() == 2);
   check_front(paper_model(false), set);
+}
+
+// The optimizer's starts across a fold (docs/model.md, "The front") rest on this: where an
+// arm's last two links fold, its two elbow branches meet, so one stance on either branch is
+// nearly the same posture with nearly the same F_imp; away from the fold the two branches
+// are distinct postures. Each stance is pushed onto the fold by Newton steps along the
+// gradient of the arm's fold row (-1 + margin <= cos(elbow)) to that row = 0.
+TEST_CASE("optimizer: at an arm's fold both elbow branches give nearly the same posture") {
+  const Model& model = paper_model(false);
+  const sawopt::StanceSpace space(model);
+  REQUIRE(space.num_branches() == 2);
+  sawopt::StanceEvaluator ev(space, std::nullopt);
+  const int n = space.dimension(true);
+  const int fold_row = 1;  // arm 0: -1 + margin <= cos(elbow)
+  auto distance = [&](const Eigen::VectorXd& x) {
+    Eigen::VectorXd q0, q1;
+    double s0 = 0, s1 = 0;
+    ev.posture(x, 0u, q0, s0);
+    ev.posture(x, 1u, q1, s1);
+    double d = std::abs(s0 - s1);
+    for (int i = 0; i < q0.size(); ++i)
+      d = std::max(d, std::abs(std::remainder(q0[i] - q1[i], 2 * std::numbers::pi)));
+    return d;
+  };
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int checked = 0;
+  for (int attempt = 0; attempt < 200 && checked < 5; ++attempt) {
+    Eigen::VectorXd x(n);
+    for (int i = 0; i < n; ++i)
+      x[i] = space.lower()[i] + (space.upper()[i] - space.lower()[i]) * unit(rng);
+    const sawopt::StanceValue& start = ev.evaluate(x, 0u, false);
+    // Stances well inside the reach annulus only: there the branches must differ.
+    if (start.status != sawopt::EvalStatus::ok || start.g[fold_row] > -0.5 || start.g[0] > -0.5)
+      continue;
+    const double apart = distance(x);
+    bool reached = false;
+    for (int it = 0; it < 60 && !reached; ++it) {
+      const sawopt::StanceValue& v = ev.evaluate(x, 0u, true);
+      if (v.status != sawopt::EvalStatus::ok) break;
+      const double row = v.g[fold_row];
+      if (std::abs(row) < 1e-12) {
+        reached = true;
+        break;
+      }
+      const Eigen::VectorXd grad = v.d_g.row(fold_row).transpose();
+      if (!(grad.squaredNorm() > 0)) break;
+      // Undamped Newton overshoots into the unreachable core, where evaluate() fails: half steps there.
+      Eigen::VectorXd next = x - row / grad.squaredNorm() * grad;
+      for (int i = 0; i < n; ++i) next[i] = std::clamp(next[i], space.lower()[i], space.upper()[i]);
+      for (int h = 0; h < 30; ++h) {
+        const sawopt::StanceValue& t = ev.evaluate(next, 0u, false);
+        if (t.status == sawopt::EvalStatus::ok && std::abs(t.g[fold_row]) < std::abs(row)) break;
+        next = 0.5 * (x + next);
+      }
+      if ((next - x).norm() == 0) break;
+      x = next;
+    }
+    if (!reached) continue;
+    ++checked;
+    CAPTURE(attempt);
+    CHECK(apart > 0.05);
+    // At the fold margin (cos(elbow) = -1 + kReachMargin) the elbows differ by about
+    // 2 sqrt(2 kReachMargin) = 2.8e-3 rad, the joints that follow by as much.
+    CHECK(distance(x) < 2e-2);
+    const sawopt::StanceValue& on0 = ev.evaluate(x, 0u, false);
+    const double F0 = on0.F_imp;
+    const bool ok0 = on0.status == sawopt::EvalStatus::ok;
+    const sawopt::StanceValue& on1 = ev.evaluate(x, 1u, false);
+    REQUIRE(ok0);
+    REQUIRE(on1.status == sawopt::EvalStatus::ok);
+    CHECK(on1.F_imp == doctest::Approx(F0).epsilon(2e-2));
+  }
+  CHECK(checked >= 3);
 }
