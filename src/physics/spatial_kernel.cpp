@@ -508,7 +508,7 @@ Arm0Result solve_arm0_six(const SpatialModel& model, Scratch& w, SpatialEvaluati
     point_jacobian(model, w, a, P, J_a);
     point_jacobian(model, w, 0, P, J_0_at_P);
     auto& lu = w.lu_last[a];
-    lu.compute(J_a);
+    lu.factor(J_a);
     // (The pivots' spread as the rank test, as in solve_arm0.)
     const auto pivots = lu.matrixLU().diagonal().cwiseAbs();
     if (!(pivots.minCoeff() > detail::kWeldRankTolerance * pivots.maxCoeff())) {
@@ -589,7 +589,7 @@ Arm0Result solve_arm0(const SpatialModel& model, Scratch& w, SpatialEvaluation& 
     if (na == 6) {
       // A square Jacobian: an LU, Y_a = J_a^-1 J_{0 at P_a}; no self-motion.
       auto& lu = w.lu_last[a];
-      lu.compute(w.J_last[a]);
+      lu.factor(w.J_last[a]);
       // (The pivots' spread as the rank test: LU's condition estimate costs more than the
       // rest of the route, and a nearly singular J_a still fails the reduced inertia's test
       // or leaves the posture to the general route here.)
@@ -717,6 +717,38 @@ double abs_det_r(const Scratch::MatrixX3& S, Scratch::MatrixX3& work) {
   return norm0 * norm1 * norm2;
 }
 
+// gram += F^T F, its lower triangle only.
+[[gnu::always_inline]] inline void add_lower_gram(const Eigen::Matrix3d& F, Eigen::Matrix3d& gram) {
+  for (int j = 0; j < 3; ++j) {
+    for (int i = j; i < 3; ++i) gram(i, j) += F.col(i).dot(F.col(j));
+  }
+}
+
+// The Hadamard ratio det(G) / (G_00 G_11 G_22) of S_F's Gram matrix G above which w_ii is
+// taken from G's Cholesky factor. The ratio bounds the condition number of G scaled to a
+// unit diagonal (below 7 / ratio), so that above it the factor's pivots lose at most about
+// a digit to cancellation.
+constexpr double kGramRatio = 0.1;
+
+// w_ii = sqrt(det(S_F^T S_F)), from the Gram matrix G = S_F^T S_F (lower triangle) summed by
+// Newton-Euler: det G = G_00 d_1 d_2, d_1 and d_2 the Cholesky factor's later squared pivots.
+// Where S_F's columns are nearly dependent (the Hadamard ratio below kGramRatio), det G would
+// round at eps |S_F|^6, so |det R| of S_F = Q R decides (abs_det_r), which keeps its
+// accuracy however close to rank-deficient S_F is.
+double w_ii_of(const Eigen::Matrix3d& gram, const Scratch::MatrixX3& S_F, Scratch::MatrixX3& work) {
+  const double g00 = gram(0, 0), g11 = gram(1, 1), g22 = gram(2, 2);
+  if (g00 > 0 && g11 > 0 && g22 > 0) {
+    const double l10 = gram(1, 0) / g00, l20 = gram(2, 0) / g00;  // L's column 0 over sqrt(g00)
+    const double d1 = g11 - l10 * gram(1, 0);
+    if (d1 > 0) {
+      const double g21 = gram(2, 1) - l20 * gram(1, 0);  // l21 sqrt(d1)
+      const double d2 = g22 - l20 * gram(2, 0) - g21 * g21 / d1;
+      if (d2 > 0 && d1 * d2 >= kGramRatio * g11 * g22) return std::sqrt(g00 * d1 * d2);
+    }
+  }
+  return abs_det_r(S_F, work);
+}
+
 }  // namespace
 
 int detail::spatial_weld_rank(const SpatialModel& model, const Eigen::VectorXd& q) {
@@ -829,6 +861,7 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
   out.F_ext_W = -out.F_imp * nW;
 
   // Joint impulses by Newton-Euler (module comment), per unit impulse.
+  Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();  // S_F^T S_F, joint by joint (lower triangle)
   for (int a = 0; a < arms; ++a) {
     const int first = model.joint_offset(a), count = model.num_joints(a);
     // Each link's twist per unit impulse, (omega, v at the arm's base point), recursively.
@@ -838,7 +871,7 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
       const int i = first + k;
       const Eigen::Vector3d axis = w.axis_W.col(i);
       omega.noalias() += axis * w.U3.row(i);
-      v_ref.noalias() += (w.p_W_joint.col(i) - ref).cross(axis) * w.U3.row(i);
+      v_ref.noalias() += w.screw_v.col(i) * w.U3.row(i);  // (o_k - ref) x axis_k, from M's assembly
       w.omega[i] = omega;
       w.v_com[i] = v_ref;
       add_cross(omega, w.p_W_com.col(i) - ref, w.v_com[i]);  // + omega x (c - ref)
@@ -861,6 +894,7 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
       Eigen::Matrix3d moment = dL_ref - lambda_m_ref;
       add_cross(force, w.p_W_joint.col(i) - ref, moment);  // - (o_k - ref) x force
       out.S_F.middleRows<3>(3 * i) = force;
+      add_lower_gram(force, gram);
       out.S_M.middleRows<3>(3 * i) = moment;
       out.joint_forces_W.col(i).noalias() = force * out.F_ext_W;
       out.joint_moments_W.col(i).noalias() = moment * out.F_ext_W;
@@ -871,9 +905,7 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
   out.joint_rate_jump.noalias() = w.U3.topRows(jn) * out.F_ext_W;
   out.tool_velocity_jump_W = w.U3.middleRows<3>(tool) * out.F_ext_W;
   out.tool_angular_velocity_jump_W = w.U3.middleRows<3>(tool + 3) * out.F_ext_W;
-  // sqrt(det(S_F^T S_F)) = |det R| of S_F = Q R, which keeps its accuracy where S_F is
-  // nearly rank-deficient (det(S_F^T S_F) would round at eps |S_F|^6).
-  out.w_ii = abs_det_r(out.S_F, w.S_work);
+  out.w_ii = w_ii_of(gram, out.S_F, w.S_work);
   out.status = EvalStatus::ok;
   return out;
 }

@@ -97,6 +97,45 @@ class SmallLLT {
   Eigen::MatrixXd factor_;
 };
 
+/// Eigen::PartialPivLU of a 6 x 6 matrix whose factorization is written out: the same
+/// pivots and the same operations in the same order as Eigen's unblocked LU, so the same
+/// factors, with Eigen's solve() and transpose().solve() inherited; for this size the loops
+/// cost a fraction of Eigen's generic pivot search and block updates.
+class SmallLU6 : public Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> {
+ public:
+  template <typename MatrixJ>
+  void factor(const Eigen::MatrixBase<MatrixJ>& J) {
+    m_lu = J;
+    m_l1_norm = m_lu.cwiseAbs().colwise().sum().maxCoeff();
+    int swaps = 0;
+    for (int k = 0; k < 5; ++k) {
+      int pivot_row = k;  // the first largest |entry| on or below the diagonal
+      double biggest = std::abs(m_lu(k, k));
+      for (int i = k + 1; i < 6; ++i) {
+        const double score = std::abs(m_lu(i, k));
+        if (score > biggest) biggest = score, pivot_row = i;
+      }
+      m_rowsTranspositions.indices()[k] = pivot_row;
+      if (biggest != 0) {
+        if (pivot_row != k) {
+          m_lu.row(k).swap(m_lu.row(pivot_row));
+          ++swaps;
+        }
+        const double pivot = m_lu(k, k);
+        for (int i = k + 1; i < 6; ++i) m_lu(i, k) /= pivot;
+      }
+      for (int j = k + 1; j < 6; ++j) {
+        const double u = m_lu(k, j);
+        for (int i = k + 1; i < 6; ++i) m_lu(i, j) -= m_lu(i, k) * u;
+      }
+    }
+    m_rowsTranspositions.indices()[5] = 5;
+    m_det_p = (swaps % 2) ? -1 : 1;
+    m_p = m_rowsTranspositions;
+    m_isInitialized = true;
+  }
+};
+
 }  // namespace detail
 
 struct SpatialData::Scratch {
@@ -136,7 +175,7 @@ struct SpatialData::Scratch {
   std::vector<Matrix6X> J_last;      ///< per arm: the last link's (v at P_a, omega) per joint rate
   std::vector<Matrix6X> J_0_at;      ///< per arm: arm 0's joints moving the tool at P_a
   std::vector<Eigen::ColPivHouseholderQR<Eigen::MatrixXd>> qr_last;  ///< of J_a^T (n_a > 6)
-  std::vector<Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>>> lu_last;  ///< of J_a (n_a = 6)
+  std::vector<detail::SmallLU6> lu_last;  ///< of J_a (n_a = 6)
   std::vector<Eigen::MatrixXd> Q_last;                               ///< n_a x n_a
   std::vector<Eigen::MatrixXd> Y, MY, MN;                            ///< n_a x n_0, n_a x n_0, n_a x (n_a-6)
   std::vector<Eigen::VectorXd> householder_workspace;               ///< n_a each
