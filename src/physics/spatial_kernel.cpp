@@ -87,42 +87,57 @@ using detail::cross_matrix;
 using detail::cholesky_solve_in_place;
 
 // J X = B (X = P^-1-permuted B, then unit-lower and upper substitution) from a 6 x 6
-// PartialPivLU of J; `X` may not alias `B`.
+// PartialPivLU of J; `X` may not alias `B`. The right-hand sides advance together, row by
+// row (as in cholesky_solve_in_place: their chains of divisions overlap), in blocks of six.
 template <typename Rhs, typename Out>
 void lu_solve(const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>>& lu, const Rhs& B, Out& X) {
   const auto& LU = lu.matrixLU();
   const auto& perm = lu.permutationP().indices();
-  for (Eigen::Index c = 0; c < B.cols(); ++c) {
-    double x[6];
-    for (int i = 0; i < 6; ++i) x[perm[i]] = B(i, c);
+  for (Eigen::Index c0 = 0; c0 < B.cols(); c0 += 6) {
+    const int nc = static_cast<int>(std::min<Eigen::Index>(6, B.cols() - c0));
+    double x[6][6];  // x[row][column of the block]
     for (int i = 0; i < 6; ++i) {
-      for (int k = 0; k < i; ++k) x[i] -= LU(i, k) * x[k];
+      for (int c = 0; c < nc; ++c) x[perm[i]][c] = B(i, c0 + c);
+    }
+    for (int i = 0; i < 6; ++i) {
+      for (int c = 0; c < nc; ++c) {
+        for (int k = 0; k < i; ++k) x[i][c] -= LU(i, k) * x[k][c];
+      }
     }
     for (int i = 5; i >= 0; --i) {
-      for (int k = i + 1; k < 6; ++k) x[i] -= LU(i, k) * x[k];
-      x[i] /= LU(i, i);
+      for (int c = 0; c < nc; ++c) {
+        for (int k = i + 1; k < 6; ++k) x[i][c] -= LU(i, k) * x[k][c];
+        x[i][c] /= LU(i, i);
+      }
     }
-    for (int i = 0; i < 6; ++i) X(i, c) = x[i];
+    for (int i = 0; i < 6; ++i) {
+      for (int c = 0; c < nc; ++c) X(i, c0 + c) = x[i][c];
+    }
   }
 }
 
-// J^T X = B from the same LU (J = P^-1 L U: J^T = U^T L^T P).
+// J^T X = B from the same LU (J = P^-1 L U: J^T = U^T L^T P); B has at most six columns.
 template <typename Rhs, typename Out>
 void lu_solve_transposed(const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>>& lu, const Rhs& B,
                          Out& X) {
   const auto& LU = lu.matrixLU();
   const auto& perm = lu.permutationP().indices();
-  for (Eigen::Index c = 0; c < B.cols(); ++c) {
-    double y[6];
-    for (int i = 0; i < 6; ++i) {  // U^T y = b
+  const int nc = static_cast<int>(B.cols());
+  double y[6][6];  // y[row][column]
+  for (int i = 0; i < 6; ++i) {  // U^T y = b
+    for (int c = 0; c < nc; ++c) {
       double v = B(i, c);
-      for (int k = 0; k < i; ++k) v -= LU(k, i) * y[k];
-      y[i] = v / LU(i, i);
+      for (int k = 0; k < i; ++k) v -= LU(k, i) * y[k][c];
+      y[i][c] = v / LU(i, i);
     }
-    for (int i = 5; i >= 0; --i) {  // L^T z = y (unit diagonal)
-      for (int k = i + 1; k < 6; ++k) y[i] -= LU(k, i) * y[k];
+  }
+  for (int i = 5; i >= 0; --i) {  // L^T z = y (unit diagonal)
+    for (int c = 0; c < nc; ++c) {
+      for (int k = i + 1; k < 6; ++k) y[i][c] -= LU(k, i) * y[k][c];
     }
-    for (int i = 0; i < 6; ++i) X(i, c) = y[perm[i]];  // x = P^T z
+  }
+  for (int i = 0; i < 6; ++i) {
+    for (int c = 0; c < nc; ++c) X(i, c) = y[perm[i]][c];  // x = P^T z
   }
 }
 

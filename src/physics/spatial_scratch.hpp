@@ -22,17 +22,21 @@ namespace detail {
 
 /// L L^T X = B in place, L the lower triangle of `L` (the upper one is not read). For the
 /// sizes of the reduced inertias (6 to 20 unknowns, 3 to 8 right-hand sides) these loops cost
-/// a fraction of Eigen's blocked triangular solvers, and with fixed sizes they unroll.
+/// a fraction of Eigen's blocked triangular solvers, and with fixed sizes they unroll. The
+/// right-hand sides advance together, row by row: each one's substitution is a chain of
+/// dependent divisions, and side by side the chains overlap.
 template <typename Factor, typename Rhs>
 void cholesky_solve_in_place(const Factor& L, Rhs& B) {
   const Eigen::Index n = L.rows();
-  for (Eigen::Index c = 0; c < B.cols(); ++c) {
-    for (Eigen::Index i = 0; i < n; ++i) {
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index c = 0; c < B.cols(); ++c) {
       double v = B(i, c);
       for (Eigen::Index k = 0; k < i; ++k) v -= L(i, k) * B(k, c);
       B(i, c) = v / L(i, i);
     }
-    for (Eigen::Index i = n - 1; i >= 0; --i) {
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    for (Eigen::Index c = 0; c < B.cols(); ++c) {
       double v = B(i, c);
       for (Eigen::Index k = i + 1; k < n; ++k) v -= L(k, i) * B(k, c);
       B(i, c) = v / L(i, i);
