@@ -247,11 +247,11 @@ SpatialData::Scratch::Scratch(const SpatialModel& model)
   MN.resize(arms);
   for (int a = 0; a < arms; ++a) {
     const int na = model.num_joints(a);
-    J_last[a].resize(6, na);
-    if (a == 0 || !arm0_route_possible) {
+    if (a == 0 || !arm0_route_possible) {  // (arm 0's slots stay empty: the route never uses them)
       qr_last.emplace_back();
       continue;
     }
+    J_last[a].resize(6, na);
     J_0_at[a].resize(6, n0);
     qr_last.emplace_back(na, 6);
     qr_last[a].setThreshold(detail::kWeldRankTolerance);

@@ -176,8 +176,8 @@ struct SpatialData::Scratch {
   int reduced_dim;               ///< n_0 + sum_{a >= 1} (n_a - 6)
   Matrix6X J_T0;                     ///< 6 x n_0: (v_Tcom, omega_T) per arm-0 joint rate
   Matrix6X MJ_T0;                    ///< 6 x n_0: the tool's inertia times J_T0
-  std::vector<Matrix6X> J_last;      ///< per arm: the last link's (v at P_a, omega) per joint rate
-  std::vector<Matrix6X> J_0_at;      ///< per arm: arm 0's joints moving the tool at P_a
+  std::vector<Matrix6X> J_last;      ///< per arm a >= 1: the last link's (v at P_a, omega) per joint rate
+  std::vector<Matrix6X> J_0_at;      ///< per arm a >= 1: arm 0's joints moving the tool at P_a
   std::vector<Eigen::ColPivHouseholderQR<Eigen::MatrixXd>> qr_last;  ///< of J_a^T (n_a > 6)
   std::vector<detail::SmallLU6> lu_last;  ///< of J_a (n_a = 6)
   std::vector<Eigen::MatrixXd> Q_last;                               ///< n_a x n_a
