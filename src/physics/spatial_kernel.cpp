@@ -105,9 +105,10 @@ void lu_solve(const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>>& lu, const 
       }
     }
     for (int i = 5; i >= 0; --i) {
+      const double inverse = 1 / LU(i, i);
       for (int c = 0; c < nc; ++c) {
         for (int k = i + 1; k < 6; ++k) x[i][c] -= LU(i, k) * x[k][c];
-        x[i][c] /= LU(i, i);
+        x[i][c] *= inverse;
       }
     }
     for (int i = 0; i < 6; ++i) {
@@ -125,10 +126,11 @@ void lu_solve_transposed(const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>>&
   const int nc = static_cast<int>(B.cols());
   double y[6][6];  // y[row][column]
   for (int i = 0; i < 6; ++i) {  // U^T y = b
+    const double inverse = 1 / LU(i, i);
     for (int c = 0; c < nc; ++c) {
       double v = B(i, c);
       for (int k = 0; k < i; ++k) v -= LU(k, i) * y[k][c];
-      y[i][c] = v / LU(i, i);
+      y[i][c] = v * inverse;
     }
   }
   for (int i = 5; i >= 0; --i) {  // L^T z = y (unit diagonal)
@@ -397,29 +399,43 @@ void assemble_inertia(const SpatialModel& model, Scratch& w) {
       const int i = first + r;
       w.screw_v.col(i) = (w.p_W_joint.col(i) - ref).cross(w.axis_W.col(i));
     }
-    double mass = 0;
-    Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d inertia_O = Eigen::Matrix3d::Zero();
+    // (Scalars, not Eigen's fixed-size temporaries: the composite's inertia is carried from
+    // joint to joint, and Eigen's mix of two-wide and scalar stores and loads of it stalls
+    // store-to-load forwarding on that chain. The inertia is symmetric: its lower triangle.)
+    double mass = 0, f0 = 0, f1 = 0, f2 = 0;                        // first moment f
+    double Ixx = 0, Iyx = 0, Izx = 0, Iyy = 0, Izy = 0, Izz = 0;  // inertia about O
     for (int r = count - 1; r >= 0; --r) {
       const int i = first + r;
       const double m = p.arms[a].links[r].mass;
-      const Eigen::Vector3d c = w.p_W_com.col(i) - ref;
+      const double c0 = w.p_W_com(0, i) - ref[0], c1 = w.p_W_com(1, i) - ref[1],
+                   c2 = w.p_W_com(2, i) - ref[2];
       mass += m;
-      first_moment += m * c;
+      const double mc0 = m * c0, mc1 = m * c1, mc2 = m * c2;
+      f0 += mc0, f1 += mc1, f2 += mc2;
       // -m [c]x [c]x = m (|c|^2 I - c c^T)
-      inertia_O += w.I_W_link[i];
-      inertia_O.noalias() -= m * c * c.transpose();
-      inertia_O.diagonal().array() += m * c.squaredNorm();
+      const Eigen::Matrix3d& I_W = w.I_W_link[i];
+      const double m_c2 = m * (c0 * c0 + c1 * c1 + c2 * c2);
+      Ixx = Ixx + I_W(0, 0) - mc0 * c0 + m_c2;
+      Iyx = Iyx + I_W(1, 0) - mc1 * c0;
+      Izx = Izx + I_W(2, 0) - mc2 * c0;
+      Iyy = Iyy + I_W(1, 1) - mc1 * c1 + m_c2;
+      Izy = Izy + I_W(2, 1) - mc2 * c1;
+      Izz = Izz + I_W(2, 2) - mc2 * c2 + m_c2;
       // The composite's momentum for a unit rate of joint r: rotation about (axis_r, o_r).
-      const Eigen::Vector3d axis = w.axis_W.col(i);
+      const double a0 = w.axis_W(0, i), a1 = w.axis_W(1, i), a2 = w.axis_W(2, i);
       // velocity of the point at O moving with joint r: axis x (O - o) = (o - O) x axis
-      const Eigen::Vector3d v_O = w.screw_v.col(i);
-      const Eigen::Vector3d linear = mass * v_O + axis.cross(first_moment);  // sum m v_c
-      const Eigen::Vector3d angular_O = inertia_O * axis + first_moment.cross(v_O);  // about O
+      const double v0 = w.screw_v(0, i), v1 = w.screw_v(1, i), v2 = w.screw_v(2, i);
+      // sum m v_c = mass v_O + axis x f; about O: I_O axis + f x v_O
+      const double l0 = mass * v0 + (a1 * f2 - a2 * f1), l1 = mass * v1 + (a2 * f0 - a0 * f2),
+                   l2 = mass * v2 + (a0 * f1 - a1 * f0);
+      const double h0 = Ixx * a0 + Iyx * a1 + Izx * a2 + (f1 * v2 - f2 * v1),
+                   h1 = Iyx * a0 + Iyy * a1 + Izy * a2 + (f2 * v0 - f0 * v2),
+                   h2 = Izx * a0 + Izy * a1 + Izz * a2 + (f0 * v1 - f1 * v0);
       // M(r, s) = S_s . h_r for s <= r: S_s = (axis_s, o_s x axis_s) in origin form.
       for (int t = 0; t <= r; ++t) {
         const int j = first + t;
-        const double entry = w.axis_W.col(j).dot(angular_O) + w.screw_v.col(j).dot(linear);
+        const double entry = w.axis_W(0, j) * h0 + w.axis_W(1, j) * h1 + w.axis_W(2, j) * h2 +
+                             (w.screw_v(0, j) * l0 + w.screw_v(1, j) * l1 + w.screw_v(2, j) * l2);
         w.M(i, j) = entry;
         w.M(j, i) = entry;
       }

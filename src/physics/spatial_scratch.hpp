@@ -29,17 +29,19 @@ template <typename Factor, typename Rhs>
 void cholesky_solve_in_place(const Factor& L, Rhs& B) {
   const Eigen::Index n = L.rows();
   for (Eigen::Index i = 0; i < n; ++i) {
+    const double inverse = 1 / L(i, i);  // (off the chains: it depends on L alone)
     for (Eigen::Index c = 0; c < B.cols(); ++c) {
       double v = B(i, c);
       for (Eigen::Index k = 0; k < i; ++k) v -= L(i, k) * B(k, c);
-      B(i, c) = v / L(i, i);
+      B(i, c) = v * inverse;
     }
   }
   for (Eigen::Index i = n - 1; i >= 0; --i) {
+    const double inverse = 1 / L(i, i);
     for (Eigen::Index c = 0; c < B.cols(); ++c) {
       double v = B(i, c);
       for (Eigen::Index k = i + 1; k < n; ++k) v -= L(k, i) * B(k, c);
-      B(i, c) = v / L(i, i);
+      B(i, c) = v * inverse;
     }
   }
 }
@@ -89,10 +91,11 @@ class SmallLLT {
       if (!(pivot > 0)) return false;
       pivot = std::sqrt(pivot);
       L(j, j) = pivot;
+      const double inverse = 1 / pivot;
       for (Eigen::Index i = j + 1; i < n; ++i) {
         double v = L(i, j);
         for (Eigen::Index k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
-        L(i, j) = v / pivot;
+        L(i, j) = v * inverse;
       }
     }
     return true;
@@ -125,8 +128,8 @@ class SmallLU6 : public Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> {
           m_lu.row(k).swap(m_lu.row(pivot_row));
           ++swaps;
         }
-        const double pivot = m_lu(k, k);
-        for (int i = k + 1; i < 6; ++i) m_lu(i, k) /= pivot;
+        const double inverse = 1 / m_lu(k, k);
+        for (int i = k + 1; i < 6; ++i) m_lu(i, k) *= inverse;
       }
       for (int j = k + 1; j < 6; ++j) {
         const double u = m_lu(k, j);
