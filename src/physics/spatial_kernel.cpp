@@ -87,8 +87,8 @@ using detail::cross_matrix;
 using detail::cholesky_solve_in_place;
 
 // J X = B (X = P^-1-permuted B, then unit-lower and upper substitution) from a 6 x 6
-// PartialPivLU of J; `X` may not alias `B`. The right-hand sides advance together, row by
-// row (as in cholesky_solve_in_place: their chains of divisions overlap), in blocks of six.
+// PartialPivLU of J; `X` may not alias `B`. As in cholesky_solve_in_place, the right-hand
+// sides advance together, row by row (in blocks of six), and multiply by pivots' inverses.
 template <typename Rhs, typename Out>
 void lu_solve(const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>>& lu, const Rhs& B, Out& X) {
   const auto& LU = lu.matrixLU();

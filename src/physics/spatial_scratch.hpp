@@ -23,8 +23,9 @@ namespace detail {
 /// L L^T X = B in place, L the lower triangle of `L` (the upper one is not read). For the
 /// sizes of the reduced inertias (6 to 20 unknowns, 3 to 8 right-hand sides) these loops cost
 /// a fraction of Eigen's blocked triangular solvers, and with fixed sizes they unroll. The
-/// right-hand sides advance together, row by row: each one's substitution is a chain of
-/// dependent divisions, and side by side the chains overlap.
+/// right-hand sides advance together, row by row, so that their substitutions' chains
+/// overlap, and each row multiplies by its pivot's inverse, which depends on L alone (a
+/// division's latency is several multiplications').
 template <typename Factor, typename Rhs>
 void cholesky_solve_in_place(const Factor& L, Rhs& B) {
   const Eigen::Index n = L.rows();
@@ -105,9 +106,10 @@ class SmallLLT {
 };
 
 /// Eigen::PartialPivLU of a 6 x 6 matrix whose factorization is written out: the same
-/// pivots and the same operations in the same order as Eigen's unblocked LU, so the same
-/// factors, with Eigen's solve() and transpose().solve() inherited; for this size the loops
-/// cost a fraction of Eigen's generic pivot search and block updates.
+/// pivots and operations as Eigen's unblocked LU, but for multiplying by each pivot's inverse
+/// where Eigen divides by the pivot (L's entries may differ by an ulp), with Eigen's solve()
+/// and transpose().solve() inherited; for this size the loops cost a fraction of Eigen's
+/// generic pivot search and block updates.
 class SmallLU6 : public Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> {
  public:
   template <typename MatrixJ>
