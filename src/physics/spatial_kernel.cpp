@@ -897,15 +897,32 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
     const int first = model.joint_offset(a), count = model.num_joints(a);
     // Each link's twist per unit impulse, (omega, v at the arm's base point), recursively.
     const Eigen::Vector3d ref = model.base(a).p;
-    Eigen::Matrix3d omega = Eigen::Matrix3d::Zero(), v_ref = Eigen::Matrix3d::Zero();
+    // (Scalars on local arrays, column-major like Eigen's: the twists are carried from link to
+    // link, and Eigen's fixed-size temporaries would stall store forwarding on that chain.)
+    double omega[9] = {}, v_ref[9] = {};
     for (int k = 0; k < count; ++k) {
       const int i = first + k;
-      const Eigen::Vector3d axis = w.axis_W.col(i);
-      omega.noalias() += axis * w.U3.row(i);
-      v_ref.noalias() += w.screw_v.col(i) * w.U3.row(i);  // (o_k - ref) x axis_k, from M's assembly
-      w.omega[i] = omega;
-      w.v_com[i] = v_ref;
-      add_cross(omega, w.p_W_com.col(i) - ref, w.v_com[i]);  // + omega x (c - ref)
+      const double u[3] = {w.U3(i, 0), w.U3(i, 1), w.U3(i, 2)};
+      // (o_k - ref) x axis_k, from M's assembly
+      const double* axis = &w.axis_W(0, i);
+      const double* screw = &w.screw_v(0, i);
+      const double c[3] = {w.p_W_com(0, i) - ref[0], w.p_W_com(1, i) - ref[1],
+                           w.p_W_com(2, i) - ref[2]};
+      double v_com[9];
+      for (int j = 0; j < 3; ++j) {
+        double* om = omega + 3 * j;
+        double* vr = v_ref + 3 * j;
+        for (int r = 0; r < 3; ++r) {
+          om[r] += axis[r] * u[j];
+          vr[r] += screw[r] * u[j];
+        }
+        // + omega x (c - ref)
+        v_com[3 * j] = vr[0] - (c[1] * om[2] - c[2] * om[1]);
+        v_com[3 * j + 1] = vr[1] - (c[2] * om[0] - c[0] * om[2]);
+        v_com[3 * j + 2] = vr[2] - (c[0] * om[1] - c[1] * om[0]);
+      }
+      std::copy_n(omega, 9, w.omega[i].data());
+      std::copy_n(v_com, 9, w.v_com[i].data());
     }
     // Momenta and the tool's impulse about the base point, moved to o_k once per joint:
     // (dL, lambda_m) about o_k = (dL, lambda_m) about ref - (o_k - ref) x (dP, lambda_f).
