@@ -397,7 +397,13 @@ void assemble_inertia(const SpatialModel& model, Scratch& w) {
     const Eigen::Vector3d ref = model.base(a).p;
     for (int r = 0; r < count; ++r) {
       const int i = first + r;
-      w.screw_v.col(i) = (w.p_W_joint.col(i) - ref).cross(w.axis_W.col(i));
+      // (o - ref) x axis, written out (the CRBA pass reads it back scalar by scalar)
+      const double d0 = w.p_W_joint(0, i) - ref[0], d1 = w.p_W_joint(1, i) - ref[1],
+                   d2 = w.p_W_joint(2, i) - ref[2];
+      const double a0 = w.axis_W(0, i), a1 = w.axis_W(1, i), a2 = w.axis_W(2, i);
+      w.screw_v(0, i) = d1 * a2 - d2 * a1;
+      w.screw_v(1, i) = d2 * a0 - d0 * a2;
+      w.screw_v(2, i) = d0 * a1 - d1 * a0;
     }
     // (Scalars, not Eigen's fixed-size temporaries: the composite's inertia is carried from
     // joint to joint, and Eigen's mix of two-wide and scalar stores and loads of it stalls
@@ -495,9 +501,16 @@ void point_jacobian(const SpatialModel& model, const Scratch& w, int arm,
                     const Eigen::Vector3d& X, Out&& J) {
   for (int k = 0; k < model.num_joints(arm); ++k) {
     const int i = model.joint_offset(arm) + k;
-    const Eigen::Vector3d axis = w.axis_W.col(i);
-    J.template block<3, 1>(0, k) = axis.cross(X - w.p_W_joint.col(i));
-    J.template block<3, 1>(3, k) = axis;
+    // axis x (X - o), written out like the screws in assemble_inertia
+    const double d0 = X[0] - w.p_W_joint(0, i), d1 = X[1] - w.p_W_joint(1, i),
+                 d2 = X[2] - w.p_W_joint(2, i);
+    const double a0 = w.axis_W(0, i), a1 = w.axis_W(1, i), a2 = w.axis_W(2, i);
+    J(0, k) = a1 * d2 - a2 * d1;
+    J(1, k) = a2 * d0 - a0 * d2;
+    J(2, k) = a0 * d1 - a1 * d0;
+    J(3, k) = a0;
+    J(4, k) = a1;
+    J(5, k) = a2;
   }
 }
 
