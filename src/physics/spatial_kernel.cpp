@@ -87,42 +87,59 @@ using detail::cross_matrix;
 using detail::cholesky_solve_in_place;
 
 // J X = B (X = P^-1-permuted B, then unit-lower and upper substitution) from a 6 x 6
-// PartialPivLU of J; `X` may not alias `B`.
+// PartialPivLU of J; `X` may not alias `B`. As in cholesky_solve_in_place, the right-hand
+// sides advance together, row by row (in blocks of six), and multiply by pivots' inverses.
 template <typename Rhs, typename Out>
 void lu_solve(const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>>& lu, const Rhs& B, Out& X) {
   const auto& LU = lu.matrixLU();
   const auto& perm = lu.permutationP().indices();
-  for (Eigen::Index c = 0; c < B.cols(); ++c) {
-    double x[6];
-    for (int i = 0; i < 6; ++i) x[perm[i]] = B(i, c);
+  for (Eigen::Index c0 = 0; c0 < B.cols(); c0 += 6) {
+    const int nc = static_cast<int>(std::min<Eigen::Index>(6, B.cols() - c0));
+    double x[6][6];  // x[row][column of the block]
     for (int i = 0; i < 6; ++i) {
-      for (int k = 0; k < i; ++k) x[i] -= LU(i, k) * x[k];
+      for (int c = 0; c < nc; ++c) x[perm[i]][c] = B(i, c0 + c);
+    }
+    for (int i = 0; i < 6; ++i) {
+      for (int c = 0; c < nc; ++c) {
+        for (int k = 0; k < i; ++k) x[i][c] -= LU(i, k) * x[k][c];
+      }
     }
     for (int i = 5; i >= 0; --i) {
-      for (int k = i + 1; k < 6; ++k) x[i] -= LU(i, k) * x[k];
-      x[i] /= LU(i, i);
+      const double inverse = 1 / LU(i, i);
+      for (int c = 0; c < nc; ++c) {
+        for (int k = i + 1; k < 6; ++k) x[i][c] -= LU(i, k) * x[k][c];
+        x[i][c] *= inverse;
+      }
     }
-    for (int i = 0; i < 6; ++i) X(i, c) = x[i];
+    for (int i = 0; i < 6; ++i) {
+      for (int c = 0; c < nc; ++c) X(i, c0 + c) = x[i][c];
+    }
   }
 }
 
-// J^T X = B from the same LU (J = P^-1 L U: J^T = U^T L^T P).
+// J^T X = B from the same LU (J = P^-1 L U: J^T = U^T L^T P); B has at most six columns.
 template <typename Rhs, typename Out>
 void lu_solve_transposed(const Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>>& lu, const Rhs& B,
                          Out& X) {
   const auto& LU = lu.matrixLU();
   const auto& perm = lu.permutationP().indices();
-  for (Eigen::Index c = 0; c < B.cols(); ++c) {
-    double y[6];
-    for (int i = 0; i < 6; ++i) {  // U^T y = b
+  const int nc = static_cast<int>(B.cols());
+  double y[6][6];  // y[row][column]
+  for (int i = 0; i < 6; ++i) {  // U^T y = b
+    const double inverse = 1 / LU(i, i);
+    for (int c = 0; c < nc; ++c) {
       double v = B(i, c);
-      for (int k = 0; k < i; ++k) v -= LU(k, i) * y[k];
-      y[i] = v / LU(i, i);
+      for (int k = 0; k < i; ++k) v -= LU(k, i) * y[k][c];
+      y[i][c] = v * inverse;
     }
-    for (int i = 5; i >= 0; --i) {  // L^T z = y (unit diagonal)
-      for (int k = i + 1; k < 6; ++k) y[i] -= LU(k, i) * y[k];
+  }
+  for (int i = 5; i >= 0; --i) {  // L^T z = y (unit diagonal)
+    for (int c = 0; c < nc; ++c) {
+      for (int k = i + 1; k < 6; ++k) y[i][c] -= LU(k, i) * y[k][c];
     }
-    for (int i = 0; i < 6; ++i) X(i, c) = y[perm[i]];  // x = P^T z
+  }
+  for (int i = 0; i < 6; ++i) {
+    for (int c = 0; c < nc; ++c) X(i, c) = y[perm[i]][c];  // x = P^T z
   }
 }
 
@@ -232,11 +249,11 @@ SpatialData::Scratch::Scratch(const SpatialModel& model)
   MN.resize(arms);
   for (int a = 0; a < arms; ++a) {
     const int na = model.num_joints(a);
-    J_last[a].resize(6, na);
-    if (a == 0 || !arm0_route_possible) {
+    if (a == 0 || !arm0_route_possible) {  // (arm 0's slots stay empty: the route never uses them)
       qr_last.emplace_back();
       continue;
     }
+    J_last[a].resize(6, na);
     J_0_at[a].resize(6, n0);
     qr_last.emplace_back(na, 6);
     qr_last[a].setThreshold(detail::kWeldRankTolerance);
@@ -382,31 +399,51 @@ void assemble_inertia(const SpatialModel& model, Scratch& w) {
     const Eigen::Vector3d ref = model.base(a).p;
     for (int r = 0; r < count; ++r) {
       const int i = first + r;
-      w.screw_v.col(i) = (w.p_W_joint.col(i) - ref).cross(w.axis_W.col(i));
+      // (o - ref) x axis, written out (the CRBA pass reads it back scalar by scalar)
+      const double d0 = w.p_W_joint(0, i) - ref[0], d1 = w.p_W_joint(1, i) - ref[1],
+                   d2 = w.p_W_joint(2, i) - ref[2];
+      const double a0 = w.axis_W(0, i), a1 = w.axis_W(1, i), a2 = w.axis_W(2, i);
+      w.screw_v(0, i) = d1 * a2 - d2 * a1;
+      w.screw_v(1, i) = d2 * a0 - d0 * a2;
+      w.screw_v(2, i) = d0 * a1 - d1 * a0;
     }
-    double mass = 0;
-    Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
-    Eigen::Matrix3d inertia_O = Eigen::Matrix3d::Zero();
+    // (Scalars, not Eigen's fixed-size temporaries: the composite's inertia is carried from
+    // joint to joint, and Eigen's mix of two-wide and scalar stores and loads of it stalls
+    // store-to-load forwarding on that chain. The inertia is symmetric: its lower triangle.)
+    double mass = 0, f0 = 0, f1 = 0, f2 = 0;                        // first moment f
+    double Ixx = 0, Iyx = 0, Izx = 0, Iyy = 0, Izy = 0, Izz = 0;  // inertia about O
     for (int r = count - 1; r >= 0; --r) {
       const int i = first + r;
       const double m = p.arms[a].links[r].mass;
-      const Eigen::Vector3d c = w.p_W_com.col(i) - ref;
+      const double c0 = w.p_W_com(0, i) - ref[0], c1 = w.p_W_com(1, i) - ref[1],
+                   c2 = w.p_W_com(2, i) - ref[2];
       mass += m;
-      first_moment += m * c;
+      const double mc0 = m * c0, mc1 = m * c1, mc2 = m * c2;
+      f0 += mc0, f1 += mc1, f2 += mc2;
       // -m [c]x [c]x = m (|c|^2 I - c c^T)
-      inertia_O += w.I_W_link[i];
-      inertia_O.noalias() -= m * c * c.transpose();
-      inertia_O.diagonal().array() += m * c.squaredNorm();
+      const Eigen::Matrix3d& I_W = w.I_W_link[i];
+      const double m_c2 = m * (c0 * c0 + c1 * c1 + c2 * c2);
+      Ixx = Ixx + I_W(0, 0) - mc0 * c0 + m_c2;
+      Iyx = Iyx + I_W(1, 0) - mc1 * c0;
+      Izx = Izx + I_W(2, 0) - mc2 * c0;
+      Iyy = Iyy + I_W(1, 1) - mc1 * c1 + m_c2;
+      Izy = Izy + I_W(2, 1) - mc2 * c1;
+      Izz = Izz + I_W(2, 2) - mc2 * c2 + m_c2;
       // The composite's momentum for a unit rate of joint r: rotation about (axis_r, o_r).
-      const Eigen::Vector3d axis = w.axis_W.col(i);
+      const double a0 = w.axis_W(0, i), a1 = w.axis_W(1, i), a2 = w.axis_W(2, i);
       // velocity of the point at O moving with joint r: axis x (O - o) = (o - O) x axis
-      const Eigen::Vector3d v_O = w.screw_v.col(i);
-      const Eigen::Vector3d linear = mass * v_O + axis.cross(first_moment);  // sum m v_c
-      const Eigen::Vector3d angular_O = inertia_O * axis + first_moment.cross(v_O);  // about O
+      const double v0 = w.screw_v(0, i), v1 = w.screw_v(1, i), v2 = w.screw_v(2, i);
+      // sum m v_c = mass v_O + axis x f; about O: I_O axis + f x v_O
+      const double l0 = mass * v0 + (a1 * f2 - a2 * f1), l1 = mass * v1 + (a2 * f0 - a0 * f2),
+                   l2 = mass * v2 + (a0 * f1 - a1 * f0);
+      const double h0 = Ixx * a0 + Iyx * a1 + Izx * a2 + (f1 * v2 - f2 * v1),
+                   h1 = Iyx * a0 + Iyy * a1 + Izy * a2 + (f2 * v0 - f0 * v2),
+                   h2 = Izx * a0 + Izy * a1 + Izz * a2 + (f0 * v1 - f1 * v0);
       // M(r, s) = S_s . h_r for s <= r: S_s = (axis_s, o_s x axis_s) in origin form.
       for (int t = 0; t <= r; ++t) {
         const int j = first + t;
-        const double entry = w.axis_W.col(j).dot(angular_O) + w.screw_v.col(j).dot(linear);
+        const double entry = w.axis_W(0, j) * h0 + w.axis_W(1, j) * h1 + w.axis_W(2, j) * h2 +
+                             (w.screw_v(0, j) * l0 + w.screw_v(1, j) * l1 + w.screw_v(2, j) * l2);
         w.M(i, j) = entry;
         w.M(j, i) = entry;
       }
@@ -466,9 +503,16 @@ void point_jacobian(const SpatialModel& model, const Scratch& w, int arm,
                     const Eigen::Vector3d& X, Out&& J) {
   for (int k = 0; k < model.num_joints(arm); ++k) {
     const int i = model.joint_offset(arm) + k;
-    const Eigen::Vector3d axis = w.axis_W.col(i);
-    J.template block<3, 1>(0, k) = axis.cross(X - w.p_W_joint.col(i));
-    J.template block<3, 1>(3, k) = axis;
+    // axis x (X - o), written out like the screws in assemble_inertia
+    const double d0 = X[0] - w.p_W_joint(0, i), d1 = X[1] - w.p_W_joint(1, i),
+                 d2 = X[2] - w.p_W_joint(2, i);
+    const double a0 = w.axis_W(0, i), a1 = w.axis_W(1, i), a2 = w.axis_W(2, i);
+    J(0, k) = a1 * d2 - a2 * d1;
+    J(1, k) = a2 * d0 - a0 * d2;
+    J(2, k) = a0 * d1 - a1 * d0;
+    J(3, k) = a0;
+    J(4, k) = a1;
+    J(5, k) = a2;
   }
 }
 
@@ -510,7 +554,7 @@ Arm0Result solve_arm0_six(const SpatialModel& model, Scratch& w, SpatialEvaluati
     point_jacobian(model, w, a, P, J_a);
     point_jacobian(model, w, 0, P, J_0_at_P);
     auto& lu = w.lu_last[a];
-    lu.compute(J_a);
+    lu.factor(J_a);
     // (The pivots' spread as the rank test, as in solve_arm0.)
     const auto pivots = lu.matrixLU().diagonal().cwiseAbs();
     if (!(pivots.minCoeff() > detail::kWeldRankTolerance * pivots.maxCoeff())) {
@@ -591,7 +635,7 @@ Arm0Result solve_arm0(const SpatialModel& model, Scratch& w, SpatialEvaluation& 
     if (na == 6) {
       // A square Jacobian: an LU, Y_a = J_a^-1 J_{0 at P_a}; no self-motion.
       auto& lu = w.lu_last[a];
-      lu.compute(w.J_last[a]);
+      lu.factor(w.J_last[a]);
       // (The pivots' spread as the rank test: LU's condition estimate costs more than the
       // rest of the route, and a nearly singular J_a still fails the reduced inertia's test
       // or leaves the posture to the general route here.)
@@ -719,6 +763,38 @@ double abs_det_r(const Scratch::MatrixX3& S, Scratch::MatrixX3& work) {
   return norm0 * norm1 * norm2;
 }
 
+// gram += F^T F, its lower triangle only.
+[[gnu::always_inline]] inline void add_lower_gram(const Eigen::Matrix3d& F, Eigen::Matrix3d& gram) {
+  for (int j = 0; j < 3; ++j) {
+    for (int i = j; i < 3; ++i) gram(i, j) += F.col(i).dot(F.col(j));
+  }
+}
+
+// The Hadamard ratio det(G) / (G_00 G_11 G_22) of S_F's Gram matrix G above which w_ii is
+// taken from G's Cholesky factor. The ratio bounds the condition number of G scaled to a
+// unit diagonal (below 7 / ratio), so that above it the factor's pivots lose at most about
+// a digit to cancellation.
+constexpr double kGramRatio = 0.1;
+
+// w_ii = sqrt(det(S_F^T S_F)), from the Gram matrix G = S_F^T S_F (lower triangle) summed by
+// Newton-Euler: det G = G_00 d_1 d_2, d_1 and d_2 the Cholesky factor's later squared pivots.
+// Where S_F's columns are nearly dependent (the Hadamard ratio below kGramRatio), det G would
+// round at eps |S_F|^6, so |det R| of S_F = Q R decides (abs_det_r), which keeps its
+// accuracy however close to rank-deficient S_F is.
+double w_ii_of(const Eigen::Matrix3d& gram, const Scratch::MatrixX3& S_F, Scratch::MatrixX3& work) {
+  const double g00 = gram(0, 0), g11 = gram(1, 1), g22 = gram(2, 2);
+  if (g00 > 0 && g11 > 0 && g22 > 0) {
+    const double l10 = gram(1, 0) / g00, l20 = gram(2, 0) / g00;  // L's column 0 over sqrt(g00)
+    const double d1 = g11 - l10 * gram(1, 0);
+    if (d1 > 0) {
+      const double g21 = gram(2, 1) - l20 * gram(1, 0);  // l21 sqrt(d1)
+      const double d2 = g22 - l20 * gram(2, 0) - g21 * g21 / d1;
+      if (d2 > 0 && d1 * d2 >= kGramRatio * g11 * g22) return std::sqrt(g00 * d1 * d2);
+    }
+  }
+  return abs_det_r(S_F, work);
+}
+
 }  // namespace
 
 int detail::spatial_weld_rank(const SpatialModel& model, const Eigen::VectorXd& q) {
@@ -831,19 +907,37 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
   out.F_ext_W = -out.F_imp * nW;
 
   // Joint impulses by Newton-Euler (module comment), per unit impulse.
+  Eigen::Matrix3d gram = Eigen::Matrix3d::Zero();  // S_F^T S_F, joint by joint (lower triangle)
   for (int a = 0; a < arms; ++a) {
     const int first = model.joint_offset(a), count = model.num_joints(a);
     // Each link's twist per unit impulse, (omega, v at the arm's base point), recursively.
     const Eigen::Vector3d ref = model.base(a).p;
-    Eigen::Matrix3d omega = Eigen::Matrix3d::Zero(), v_ref = Eigen::Matrix3d::Zero();
+    // (Scalars on local arrays, column-major like Eigen's: the twists are carried from link to
+    // link, and Eigen's fixed-size temporaries would stall store forwarding on that chain.)
+    double omega[9] = {}, v_ref[9] = {};
     for (int k = 0; k < count; ++k) {
       const int i = first + k;
-      const Eigen::Vector3d axis = w.axis_W.col(i);
-      omega.noalias() += axis * w.U3.row(i);
-      v_ref.noalias() += (w.p_W_joint.col(i) - ref).cross(axis) * w.U3.row(i);
-      w.omega[i] = omega;
-      w.v_com[i] = v_ref;
-      add_cross(omega, w.p_W_com.col(i) - ref, w.v_com[i]);  // + omega x (c - ref)
+      const double u[3] = {w.U3(i, 0), w.U3(i, 1), w.U3(i, 2)};
+      // (o_k - ref) x axis_k, from M's assembly
+      const double* axis = &w.axis_W(0, i);
+      const double* screw = &w.screw_v(0, i);
+      const double c[3] = {w.p_W_com(0, i) - ref[0], w.p_W_com(1, i) - ref[1],
+                           w.p_W_com(2, i) - ref[2]};
+      double v_com[9];
+      for (int j = 0; j < 3; ++j) {
+        double* om = omega + 3 * j;
+        double* vr = v_ref + 3 * j;
+        for (int r = 0; r < 3; ++r) {
+          om[r] += axis[r] * u[j];
+          vr[r] += screw[r] * u[j];
+        }
+        // + omega x (c - ref)
+        v_com[3 * j] = vr[0] - (c[1] * om[2] - c[2] * om[1]);
+        v_com[3 * j + 1] = vr[1] - (c[2] * om[0] - c[0] * om[2]);
+        v_com[3 * j + 2] = vr[2] - (c[0] * om[1] - c[1] * om[0]);
+      }
+      std::copy_n(omega, 9, w.omega[i].data());
+      std::copy_n(v_com, 9, w.v_com[i].data());
     }
     // Momenta and the tool's impulse about the base point, moved to o_k once per joint:
     // (dL, lambda_m) about o_k = (dL, lambda_m) about ref - (o_k - ref) x (dP, lambda_f).
@@ -863,6 +957,7 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
       Eigen::Matrix3d moment = dL_ref - lambda_m_ref;
       add_cross(force, w.p_W_joint.col(i) - ref, moment);  // - (o_k - ref) x force
       out.S_F.middleRows<3>(3 * i) = force;
+      add_lower_gram(force, gram);
       out.S_M.middleRows<3>(3 * i) = moment;
       out.joint_forces_W.col(i).noalias() = force * out.F_ext_W;
       out.joint_moments_W.col(i).noalias() = moment * out.F_ext_W;
@@ -873,9 +968,7 @@ const SpatialEvaluation& evaluate(const SpatialModel& model, SpatialData& data,
   out.joint_rate_jump.noalias() = w.U3.topRows(jn) * out.F_ext_W;
   out.tool_velocity_jump_W = w.U3.middleRows<3>(tool) * out.F_ext_W;
   out.tool_angular_velocity_jump_W = w.U3.middleRows<3>(tool + 3) * out.F_ext_W;
-  // sqrt(det(S_F^T S_F)) = |det R| of S_F = Q R, which keeps its accuracy where S_F is
-  // nearly rank-deficient (det(S_F^T S_F) would round at eps |S_F|^6).
-  out.w_ii = abs_det_r(out.S_F, w.S_work);
+  out.w_ii = w_ii_of(gram, out.S_F, w.S_work);
   out.status = EvalStatus::ok;
   return out;
 }

@@ -22,20 +22,27 @@ namespace detail {
 
 /// L L^T X = B in place, L the lower triangle of `L` (the upper one is not read). For the
 /// sizes of the reduced inertias (6 to 20 unknowns, 3 to 8 right-hand sides) these loops cost
-/// a fraction of Eigen's blocked triangular solvers, and with fixed sizes they unroll.
+/// a fraction of Eigen's blocked triangular solvers, and with fixed sizes they unroll. The
+/// right-hand sides advance together, row by row, so that their substitutions' chains
+/// overlap, and each row multiplies by its pivot's inverse, which depends on L alone (a
+/// division's latency is several multiplications').
 template <typename Factor, typename Rhs>
 void cholesky_solve_in_place(const Factor& L, Rhs& B) {
   const Eigen::Index n = L.rows();
-  for (Eigen::Index c = 0; c < B.cols(); ++c) {
-    for (Eigen::Index i = 0; i < n; ++i) {
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double inverse = 1 / L(i, i);  // (off the chains: it depends on L alone)
+    for (Eigen::Index c = 0; c < B.cols(); ++c) {
       double v = B(i, c);
       for (Eigen::Index k = 0; k < i; ++k) v -= L(i, k) * B(k, c);
-      B(i, c) = v / L(i, i);
+      B(i, c) = v * inverse;
     }
-    for (Eigen::Index i = n - 1; i >= 0; --i) {
+  }
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    const double inverse = 1 / L(i, i);
+    for (Eigen::Index c = 0; c < B.cols(); ++c) {
       double v = B(i, c);
       for (Eigen::Index k = i + 1; k < n; ++k) v -= L(k, i) * B(k, c);
-      B(i, c) = v / L(i, i);
+      B(i, c) = v * inverse;
     }
   }
 }
@@ -85,16 +92,57 @@ class SmallLLT {
       if (!(pivot > 0)) return false;
       pivot = std::sqrt(pivot);
       L(j, j) = pivot;
+      const double inverse = 1 / pivot;
       for (Eigen::Index i = j + 1; i < n; ++i) {
         double v = L(i, j);
         for (Eigen::Index k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
-        L(i, j) = v / pivot;
+        L(i, j) = v * inverse;
       }
     }
     return true;
   }
 
   Eigen::MatrixXd factor_;
+};
+
+/// Eigen::PartialPivLU of a 6 x 6 matrix whose factorization is written out: the same
+/// pivots and operations as Eigen's unblocked LU, but for multiplying by each pivot's inverse
+/// where Eigen divides by the pivot (L's entries may differ by an ulp), with Eigen's solve()
+/// and transpose().solve() inherited; for this size the loops cost a fraction of Eigen's
+/// generic pivot search and block updates.
+class SmallLU6 : public Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> {
+ public:
+  template <typename MatrixJ>
+  void factor(const Eigen::MatrixBase<MatrixJ>& J) {
+    m_lu = J;
+    m_l1_norm = m_lu.cwiseAbs().colwise().sum().maxCoeff();
+    int swaps = 0;
+    for (int k = 0; k < 5; ++k) {
+      int pivot_row = k;  // the first largest |entry| on or below the diagonal
+      double biggest = std::abs(m_lu(k, k));
+      for (int i = k + 1; i < 6; ++i) {
+        const double score = std::abs(m_lu(i, k));
+        if (score > biggest) biggest = score, pivot_row = i;
+      }
+      m_rowsTranspositions.indices()[k] = pivot_row;
+      if (biggest != 0) {
+        if (pivot_row != k) {
+          m_lu.row(k).swap(m_lu.row(pivot_row));
+          ++swaps;
+        }
+        const double inverse = 1 / m_lu(k, k);
+        for (int i = k + 1; i < 6; ++i) m_lu(i, k) *= inverse;
+      }
+      for (int j = k + 1; j < 6; ++j) {
+        const double u = m_lu(k, j);
+        for (int i = k + 1; i < 6; ++i) m_lu(i, j) -= m_lu(i, k) * u;
+      }
+    }
+    m_rowsTranspositions.indices()[5] = 5;
+    m_det_p = (swaps % 2) ? -1 : 1;
+    m_p = m_rowsTranspositions;
+    m_isInitialized = true;
+  }
 };
 
 }  // namespace detail
@@ -133,10 +181,10 @@ struct SpatialData::Scratch {
   int reduced_dim;               ///< n_0 + sum_{a >= 1} (n_a - 6)
   Matrix6X J_T0;                     ///< 6 x n_0: (v_Tcom, omega_T) per arm-0 joint rate
   Matrix6X MJ_T0;                    ///< 6 x n_0: the tool's inertia times J_T0
-  std::vector<Matrix6X> J_last;      ///< per arm: the last link's (v at P_a, omega) per joint rate
-  std::vector<Matrix6X> J_0_at;      ///< per arm: arm 0's joints moving the tool at P_a
+  std::vector<Matrix6X> J_last;      ///< per arm a >= 1: the last link's (v at P_a, omega) per joint rate
+  std::vector<Matrix6X> J_0_at;      ///< per arm a >= 1: arm 0's joints moving the tool at P_a
   std::vector<Eigen::ColPivHouseholderQR<Eigen::MatrixXd>> qr_last;  ///< of J_a^T (n_a > 6)
-  std::vector<Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>>> lu_last;  ///< of J_a (n_a = 6)
+  std::vector<detail::SmallLU6> lu_last;  ///< of J_a (n_a = 6)
   std::vector<Eigen::MatrixXd> Q_last;                               ///< n_a x n_a
   std::vector<Eigen::MatrixXd> Y, MY, MN;                            ///< n_a x n_0, n_a x n_0, n_a x (n_a-6)
   std::vector<Eigen::VectorXd> householder_workspace;               ///< n_a each
