@@ -493,3 +493,28 @@ TEST_CASE("spatial: evaluate checks its arguments at the door") {
                         counts + ", this model has " + bigger_counts).c_str(),
                        sawopt::ArgumentError);
 }
+
+TEST_CASE("spatial: w_ii is the product of S_F's singular values, by either of evaluate's routes to it") {
+  // evaluate() takes w_ii from the Cholesky pivots of S_F^T S_F where S_F's columns are well
+  // apart and from S_F = Q R where they are nearly dependent (a Hadamard ratio det G /
+  // (G_00 G_11 G_22) below 0.1); both against an SVD of the S_F it reports.
+  std::mt19937_64 rng(2718);
+  int well_apart = 0, nearly_dependent = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const ref::SpatialRandomCase c = ref::random_spatial_case(rng);
+    const SpatialModel model(c.problem);
+    SpatialData data(model);
+    const SpatialEvaluation& e = sawopt::evaluate(model, data, c.q, c.s);
+    if (e.status != EvalStatus::ok) continue;
+    CAPTURE(trial);
+    const Eigen::Vector3d sigma = Eigen::JacobiSVD<Eigen::MatrixXd>(e.S_F).singularValues();
+    const double w = sigma.prod();
+    CHECK(std::abs(e.w_ii - w) <= 1e-12 * w + 1e-13 * std::pow(sigma[0], 3));
+    const Eigen::Matrix3d G = e.S_F.transpose() * e.S_F;
+    const double hadamard = w * w / (G(0, 0) * G(1, 1) * G(2, 2));
+    if (hadamard > 0.2) ++well_apart;
+    if (hadamard < 0.05) ++nearly_dependent;
+  }
+  CHECK(well_apart >= 20);
+  CHECK(nearly_dependent >= 20);
+}
