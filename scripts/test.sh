@@ -9,10 +9,13 @@
 #   SAWOPT_BUILD_DIR  build directory (default: build; the others get -asan, -tsan, -fuzz)
 #   SAWOPT_JOBS       parallel build jobs (default: 2)
 #   SAWOPT_QUICK=1    stop after stage 1 (the whole suite in Release), for a quick check
+#   SAWOPT_FUZZ_SECONDS  seconds per fuzz target in stage 4 (default: 10)
 # Most of the time goes into compiling the four builds. Measured on 2 cores: stage 2 spends
 # about 12 of its 14 minutes compiling (the ASan + UBSan build of the library, the CLI and
 # the test suite took 25 CPU-minutes) and about 2 running the suite; stage 4 spends most of
-# its time building, and 20 s per target fuzzing.
+# its time building, and 10 s per target fuzzing (fuzz/run.sh's default is 20: here the
+# whole script is kept under 25 minutes on 2 cores, and the inputs fuzzing has found are
+# replayed by the suite in every stage, tests/fuzz-regressions/).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -75,6 +78,7 @@ TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/sa
   "${build_dir}-tsan/tests/sawopt_thread_tests" -tc='threads*,nlp: solves in two threads*'
 
 stage "4/4 fuzzing (${build_dir}-fuzz)"
-SAWOPT_FUZZ_BUILD_DIR="${build_dir}-fuzz" SAWOPT_JOBS="$jobs" bash fuzz/run.sh
+SAWOPT_FUZZ_BUILD_DIR="${build_dir}-fuzz" SAWOPT_JOBS="$jobs" SAWOPT_FUZZ_SECONDS="${SAWOPT_FUZZ_SECONDS:-10}" \
+  bash fuzz/run.sh
 
 stage "all stages passed"
