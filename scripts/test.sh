@@ -14,8 +14,9 @@
 # about 12 of its 14 minutes compiling (the ASan + UBSan build of the library, the CLI and
 # the test suite took 25 CPU-minutes) and about 2 running the suite; stage 4 spends most of
 # its time building, and 10 s per target fuzzing (fuzz/run.sh's default is 20: here the
-# whole script is kept under 25 minutes on 2 cores, and the inputs fuzzing has found are
-# replayed by the suite in every stage, tests/fuzz-regressions/).
+# time goes to the whole script, which took 1549 s on a fresh Debian 12 with 2 cores, and
+# the inputs fuzzing has found are replayed by the suite in every stage,
+# tests/fuzz-regressions/).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
