@@ -51,6 +51,7 @@
 #include "physics/check.hpp"
 #include "physics/spatial_kernel.hpp"
 #include "physics/spatial_scratch.hpp"
+#include "physics/thin_qr.hpp"
 #include "sawopt/spatial.hpp"
 
 namespace sawopt {
@@ -739,30 +740,6 @@ Arm0Result solve_arm0(const SpatialModel& model, Scratch& w, SpatialEvaluation& 
   return Arm0Result::solved;
 }
 
-// |det R| of the thin QR of a 3-column matrix, by Gram-Schmidt with one re-orthogonalisation
-// pass (twice is enough: the columns' R stays accurate to round-off however close to
-// rank-deficient they are). Each pass takes a column's projections on all the columns
-// before it, then removes them together; the last column is not normalised (only its norm
-// counts). `work` has S's size.
-double abs_det_r(const Scratch::MatrixX3& S, Scratch::MatrixX3& work) {
-  work = S;
-  auto q0 = work.col(0), q1 = work.col(1), q2 = work.col(2);
-  const double norm0 = q0.norm();
-  if (!(norm0 > 0)) return 0;
-  q0 *= 1 / norm0;
-  for (int pass = 0; pass < 2; ++pass) q1 -= q0.dot(q1) * q0;
-  const double norm1 = q1.norm();
-  if (!(norm1 > 0)) return 0;
-  q1 *= 1 / norm1;
-  for (int pass = 0; pass < 2; ++pass) {
-    const double r0 = q0.dot(q2), r1 = q1.dot(q2);
-    q2 -= r0 * q0 + r1 * q1;
-  }
-  const double norm2 = q2.norm();
-  if (!(norm2 > 0)) return 0;
-  return norm0 * norm1 * norm2;
-}
-
 // gram += F^T F, its lower triangle only.
 [[gnu::always_inline]] inline void add_lower_gram(const Eigen::Matrix3d& F, Eigen::Matrix3d& gram) {
   for (int j = 0; j < 3; ++j) {
@@ -779,8 +756,8 @@ constexpr double kGramRatio = 0.1;
 // w_ii = sqrt(det(S_F^T S_F)), from the Gram matrix G = S_F^T S_F (lower triangle) summed by
 // Newton-Euler: det G = G_00 d_1 d_2, d_1 and d_2 the Cholesky factor's later squared pivots.
 // Where S_F's columns are nearly dependent (the Hadamard ratio below kGramRatio), det G would
-// round at eps |S_F|^6, so |det R| of S_F = Q R decides (abs_det_r), which keeps its
-// accuracy however close to rank-deficient S_F is.
+// round at eps |S_F|^6, so |det R| of S_F = Q R decides (detail::thin_qr3, Gram-Schmidt
+// twice), which keeps its accuracy however close to rank-deficient S_F is.
 double w_ii_of(const Eigen::Matrix3d& gram, const Scratch::MatrixX3& S_F, Scratch::MatrixX3& work) {
   const double g00 = gram(0, 0), g11 = gram(1, 1), g22 = gram(2, 2);
   if (g00 > 0 && g11 > 0 && g22 > 0) {
@@ -792,7 +769,8 @@ double w_ii_of(const Eigen::Matrix3d& gram, const Scratch::MatrixX3& S_F, Scratc
       if (d2 > 0 && d1 * d2 >= kGramRatio * g11 * g22) return std::sqrt(g00 * d1 * d2);
     }
   }
-  return abs_det_r(S_F, work);
+  Eigen::Matrix3d R;
+  return detail::thin_qr3(S_F, work, R) ? R(0, 0) * R(1, 1) * R(2, 2) : 0;
 }
 
 }  // namespace

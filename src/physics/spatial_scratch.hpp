@@ -198,7 +198,7 @@ struct SpatialData::Scratch {
 
   // ---- Newton-Euler and w_ii ----
   std::vector<Eigen::Matrix3d> v_com, omega;        ///< per link, per unit impulse
-  MatrixX3 S_work;                                  ///< 3J x 3, for w_ii's Gram-Schmidt
+  MatrixX3 S_work;                                  ///< 3J x 3, for w_ii's Gram-Schmidt (Q of S_F = Q R)
 
   // ---- Gradients ----
   bool solved_by_arm0 = false;       ///< the last evaluate() took the arm-0 route

@@ -1,9 +1,9 @@
 #pragma once
 // Private to the physics layer: the thin QR factorization of a tall three-column matrix by
 // modified Gram-Schmidt with one re-orthogonalisation pass (twice is enough: R stays
-// accurate to round-off however close to rank-deficient the columns are). Used for
-// w_ii's derivative, which needs R. (evaluate()'s abs_det_r in spatial_kernel.cpp runs the
-// same Gram-Schmidt for |det R| alone, unrolled for speed on the hot path.)
+// accurate to round-off however close to rank-deficient the columns are). Used for w_ii
+// where S_F's columns are nearly dependent (evaluate() otherwise takes it from the Gram
+// matrix) and for w_ii's derivative, which needs R.
 
 #include <Eigen/Core>
 
