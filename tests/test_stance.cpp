@@ -358,14 +358,23 @@ bool check_gradients(StanceEvaluator& ev, const std::vector<double>& x, unsigned
 // Stances of case c away from the elbow's stretch and fold (where acos and the clamp to
 // the reach margin are not differentiable): the case's own stance, then random ones in the
 // box whose reach constraints hold with a margin.
-void check_gradients_of(const Case& c, int random_stances, std::uint64_t seed) {
-  INFO(c.name);
+// With `driver` an arm, in the space that arm drives (free contact only): the case's stance
+// there is stance_coordinates' and that arm has no reach rows to keep off.
+void check_gradients_of(const Case& c, int random_stances, std::uint64_t seed,
+                        int driver = StanceSpace::kNoDriver) {
+  INFO(c.name << ", driver arm " << driver);
   const Model model(c.problem);
-  const StanceSpace space(model);
-  const Stance st = stance_of(model, space, c.q, c.s);
+  const StanceSpace space(model, std::nullopt, driver);
+  Stance st = stance_of(model, space, c.q, c.s);
+  if (driver != StanceSpace::kNoDriver) {
+    Eigen::VectorXd x;
+    st.branch = sawopt::stance_coordinates(space, c.q, c.s, x);
+    st.x.assign(x.data(), x.data() + x.size());
+  }
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   for (bool fixed : {false, true}) {
+    if (fixed && driver != StanceSpace::kNoDriver) continue;
     INFO((fixed ? "fixed contact" : "free contact"));
     std::optional<Eigen::Vector2d> contact;
     std::vector<double> x0 = st.x;
@@ -392,8 +401,8 @@ void check_gradients_of(const Case& c, int random_stances, std::uint64_t seed) {
       if (v.status != EvalStatus::ok) continue;
       bool inside = true;
       for (int a = 0; a < model.num_arms(); ++a)
-        inside = inside && v.g[sawopt::kConstraintsPerArm * a] < -0.02 &&
-                 v.g[sawopt::kConstraintsPerArm * a + 1] < -0.02;
+        inside = inside && (a == driver || (v.g[sawopt::kConstraintsPerArm * a] < -0.02 &&
+                                             v.g[sawopt::kConstraintsPerArm * a + 1] < -0.02));
       if (!inside) continue;
       INFO("random stance " << attempt << " on branch " << b);
       if (check_gradients(ev, x, b)) ++checked;
@@ -414,6 +423,90 @@ TEST_CASE("optimizer: stance gradients match central differences, two and three 
   for (const Case& c : bundled_cases())
     if (c.problem.arms.size() > 1) check_gradients_of(c, 6, 13);
   for (const Case& c : random_cases(812, 4, 2, 3)) check_gradients_of(c, 2, 14);
+}
+
+TEST_CASE("optimizer: stance gradients match central differences in spaces driven by an arm") {
+  for (const Case& c : bundled_cases())
+    for (int a = 0; a < static_cast<int>(c.problem.arms.size()); ++a) check_gradients_of(c, 4, 15 + a, a);
+  for (const Case& c : random_cases(813, 4, 1, 3))
+    for (int a = 0; a < static_cast<int>(c.problem.arms.size()); ++a) check_gradients_of(c, 2, 21 + a, a);
+}
+
+namespace {
+
+// A space driven by each arm against the default layout at posture (q, s): stance_coordinates
+// gives back the default stance the test builds itself (stance_of), both give back the
+// posture, the same F_imp, w_ii and stroke rows, the other arms' rows unchanged, and the
+// driver's rows are the workspace box and tool-angle range at the posture's contact point.
+void check_driven(const Case& c) {
+  INFO(c.name);
+  const Model model(c.problem);
+  const StanceSpace plain(model);
+  sawopt::Data ws(model);
+  const sawopt::Evaluation e0 = sawopt::evaluate(model, ws, c.q, c.s);
+  REQUIRE(e0.status == EvalStatus::ok);
+  const Stance st = stance_of(model, plain, c.q, c.s);
+  Eigen::VectorXd x_plain;
+  CHECK(sawopt::stance_coordinates(plain, c.q, c.s, x_plain) == st.branch);
+  REQUIRE(x_plain.size() == static_cast<int>(st.x.size()));
+  for (int i = 0; i < x_plain.size(); ++i) {
+    INFO("coordinate " << plain.coordinate_name(i));
+    CHECK(angle_diff(x_plain[i], st.x[i]) <= 1e-10);
+  }
+  StanceEvaluator ev_plain(plain, std::nullopt);
+  ev_plain.fit_stroke(x_plain.data(), st.branch);
+  const StanceValue v_plain = ev_plain.evaluate(x_plain.data(), st.branch, false);
+  REQUIRE(v_plain.status == EvalStatus::ok);
+  for (int driver = 0; driver < model.num_arms(); ++driver) {
+    INFO("driver arm " << driver);
+    const StanceSpace space(model, std::nullopt, driver);
+    CHECK(space.dimension(true) == plain.dimension(true));
+    CHECK(space.num_constraints() == plain.num_constraints());
+    Eigen::VectorXd x;
+    const unsigned branch = sawopt::stance_coordinates(space, c.q, c.s, x);
+    CHECK(branch == (st.branch & ~(1u << driver)));
+    // The same stroke rates: the two layouts share them.
+    for (int i = space.stroke_offset(); i < x.size(); ++i) x[i] = x_plain[i];
+    StanceEvaluator ev(space, std::nullopt);
+    Eigen::VectorXd q;
+    double s = -1;
+    ev.posture(x, branch, q, s);
+    CHECK(s == c.s);
+    for (int i = 0; i < q.size(); ++i) {
+      INFO("joint " << model.joint_label(i) << ": " << q[i] << " vs " << c.q[i]);
+      CHECK(angle_diff(q[i], c.q[i]) <= 1e-9);
+    }
+    const StanceValue& v = ev.evaluate(x, branch, false);
+    REQUIRE(v.status == EvalStatus::ok);
+    CHECK(near(v.F_imp, e0.F_imp, 1e-8));
+    CHECK(near(v.w_ii, e0.w_ii, 1e-8));
+    const int rows = sawopt::kConstraintsPerArm;
+    for (int i = 0; i < v.g.size(); ++i) {
+      if (i / rows == driver && i < rows * model.num_arms()) continue;
+      INFO("row " << plain.constraint_name(i));
+      CHECK(std::abs(v.g[i] - v_plain.g[i]) <= 1e-8);
+    }
+    const double* g = v.g.data() + rows * driver;
+    const Eigen::Vector3d& lo = space.frame_lower();
+    const Eigen::Vector3d& hi = space.frame_upper();
+    CHECK(std::abs(g[0] - (lo[0] - e0.p_WC.x())) <= 1e-10);
+    CHECK(std::abs(g[1] - (e0.p_WC.x() - hi[0])) <= 1e-10);
+    CHECK(std::abs(g[2] - (lo[1] - e0.p_WC.y())) <= 1e-10);
+    CHECK(std::abs(g[3] - (e0.p_WC.y() - hi[1])) <= 1e-10);
+    // The tool angle's rows: the range's width less the two add up to it, and the angle
+    // itself is lo - g[4] modulo 2 pi.
+    CHECK(std::abs(-(g[4] + g[5]) - (hi[2] - lo[2])) <= 1e-10);
+    CHECK(angle_diff(lo[2] - g[4], e0.tool_angle) <= 1e-10);
+    CHECK(g[6] == -1.0);
+    CHECK(g[7] == -1.0);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("optimizer: a space driven by an arm's joints holds the same postures as the default") {
+  for (const Case& c : bundled_cases()) check_driven(c);
+  for (const Case& c : random_cases(814, 12, 1, 3)) check_driven(c);
 }
 
 TEST_CASE("optimizer: StanceSpace layout, bounds and names") {

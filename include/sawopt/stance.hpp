@@ -32,6 +32,19 @@
 // kDefaultEffectiveMassFactor times the mechanism's total mass (links and tool). With every
 // joint rate-limited no bound applies unless one is asked for explicitly.
 //
+// Joint coordinates for one arm ("driver" arm k, StanceSpace's driver_arm). At an arm's fold
+// or full stretch the coordinates above are singular: its last two joints vary like the
+// square root of the distance to it, so a local search creeps towards an optimum there and
+// the archive's random stances almost never fall into its basin. A space driven by arm k
+// instead takes arm k's last three joint angles (last-but-one, last, wrist) in place of
+// (p_WC.x, p_WC.y, phi_tool); the tool pose follows from arm k's forward kinematics and the
+// other arms close on it as before. Arm k's eight constraint rows then hold the workspace
+// box and the tool-angle range (the bounds the default layout has as its box), and two rows
+// that read -1; its reach rows are gone (arm k may fold through the fold when its joint
+// limits allow). Same dimension, constraint count and stroke layout as the default space;
+// free contact only. The optimizer climbs in it from stances of the default space
+// (restance() converts both ways).
+//
 // Requires every arm to have at least two links (checked by supports()).
 
 #include <cstdint>
@@ -76,9 +89,19 @@ class StanceSpace {
   /// max_effective_mass (kg, > 0 and finite, else ArgumentError): the bound asked for;
   /// nullopt for the default: none when every joint has a max_rate, else
   /// default_max_effective_mass(model). Keeps a pointer to `model`, which must outlive it.
-  explicit StanceSpace(const Model& model, std::optional<double> max_effective_mass = {});
+  /// driver_arm: kNoDriver for the default layout, else the arm whose joints replace
+  /// (p_WC, phi_tool) (see the top of this file; in [0, num_arms), else ArgumentError).
+  explicit StanceSpace(const Model& model, std::optional<double> max_effective_mass = {},
+                       int driver_arm = kNoDriver);
+  static constexpr int kNoDriver = -1;
 
   const Model& model() const { return *model_; }
+  /// The arm whose joints are coordinates 0-2, or kNoDriver (the default layout).
+  int driver_arm() const { return driver_arm_; }
+  /// The box of (p_WC.x, p_WC.y, phi_tool) of the default layout: a driven space's
+  /// constraint rows for them.
+  const Eigen::Vector3d& frame_lower() const { return frame_lower_; }
+  const Eigen::Vector3d& frame_upper() const { return frame_upper_; }
   /// Number of stance coordinates with a free (true) or fixed (false) contact point.
   int dimension(bool free_contact) const {
     return (free_contact ? 4 : 2) + num_redundant_ + num_stroke_;
@@ -100,7 +123,9 @@ class StanceSpace {
   bool stroke_omega_free() const { return rates_ && !model_->problem().task.tool_rate; }
   int num_branches() const { return 1 << model_->num_arms(); }
   /// The box of the free-contact coordinates: workspace (or the arms' common reach when
-  /// the workspace is unbounded), tool-angle range (or [-pi, pi]), [0, 1], joint limits.
+  /// the workspace is unbounded), tool-angle range (or [-pi, pi]), [0, 1], joint limits;
+  /// in a driven space, coordinates 0-2 by the driver's joint limits, each cut to 2 pi
+  /// around its middle as the leading joints are.
   const Eigen::VectorXd& lower() const { return lower_; }
   const Eigen::VectorXd& upper() const { return upper_; }
   /// Index in x of arm a's first leading joint angle (free-contact layout).
@@ -114,6 +139,8 @@ class StanceSpace {
 
  private:
   const Model* model_;
+  int driver_arm_ = kNoDriver;
+  Eigen::Vector3d frame_lower_, frame_upper_;
   int num_redundant_ = 0;
   int num_stroke_ = 0;
   bool rates_ = false;
@@ -182,5 +209,14 @@ class StanceEvaluator {
   StanceValue value_;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The free-contact stance, in `space`'s layout, of posture (q, s): q all joints
+/// (docs/format.md, Posture file; size model().num_joints(), else ArgumentError), s the blade
+/// fraction. x gets space.dimension(true) entries, its stroke rates 0 (fit_stroke fits
+/// them). Returns the posture's branch: bit a set where arm a's joint between its last two
+/// links has a negative sine (for a driven space, the driver's bit is 0: it has no branch).
+/// Each angle is taken as its representative nearest its box's middle.
+unsigned stance_coordinates(const StanceSpace& space, const Eigen::VectorXd& q, double s,
+                            Eigen::VectorXd& x);
 
 }  // namespace sawopt

@@ -37,31 +37,82 @@ T nearest_to_range(const T& angle, const Interval& range) {
   return angle + 2 * kPi * k;
 }
 
-// Fills q (all joints), s and g from stance x. `fixed` is the held contact point or null.
+// Arm a's forward kinematics from its joints q (all joints of the mechanism): the tool
+// angle phi and the tool origin p_WT that put its grasp frame on arm a's last link.
+template <class T>
+void tool_frame_from_arm(const Model& model, int a, const T* q, T& phi, T& tx, T& ty) {
+  const ArmSpec& arm = model.problem().arms[a];
+  const int n = model.num_links(a), jo = model.joint_offset(a);
+  T theta = T(arm.base_angle);
+  T wx = T(arm.p_WB.x()), wy = T(arm.p_WB.y());
+  for (int k = 0; k < n; ++k) {
+    theta = theta + q[jo + k];
+    wx = wx + arm.links[k].length * cos(theta);
+    wy = wy + arm.links[k].length * sin(theta);
+  }
+  // The wrist turns the grasp frame: phi + grasp_angle = theta + q_wrist.
+  phi = theta + q[jo + n] - arm.grasp_angle;
+  const T c_phi = cos(phi), s_phi = sin(phi);
+  tx = wx - (c_phi * arm.p_TG.x() - s_phi * arm.p_TG.y());
+  ty = wy - (s_phi * arm.p_TG.x() + c_phi * arm.p_TG.y());
+}
+
+// Fills q (all joints), s and g from stance x. `fixed` is the held contact point or null
+// (never with a driven space: StanceEvaluator's constructor checks).
 template <class T>
 void stance_to_posture(const StanceSpace& space, const T* x, const Eigen::Vector2d* fixed,
                        unsigned branch, T* q, T& s, T* g) {
   const Model& model = space.model();
   const Problem& pb = model.problem();
   const int shift = fixed ? 2 : 0;  // fixed layout drops p_WC
-  T px, py;
-  if (fixed) {
-    px = T(fixed->x());
-    py = T(fixed->y());
-  } else {
-    px = x[0];
-    py = x[1];
-  }
-  const T phi = x[2 - shift];
+  const int driver = space.driver_arm();
   s = x[3 - shift];
-  const T c_phi = cos(phi), s_phi = sin(phi);
   const Eigen::Vector2d& from = pb.tool.blade.p_T_from;
   const Eigen::Vector2d d_blade = pb.tool.blade.p_T_to - from;
   const T bx = from.x() + s * d_blade.x(), by = from.y() + s * d_blade.y();
-  // Tool origin: p_WT = p_WC - R(phi) b_T.
-  const T tx = px - (c_phi * bx - s_phi * by), ty = py - (s_phi * bx + c_phi * by);
+  T px, py, phi, tx, ty;
+  if (driver == StanceSpace::kNoDriver) {
+    if (fixed) {
+      px = T(fixed->x());
+      py = T(fixed->y());
+    } else {
+      px = x[0];
+      py = x[1];
+    }
+    phi = x[2 - shift];
+  } else {
+    // The driver's joints are coordinates: its leading ones, then x[0..2].
+    const int n = model.num_links(driver), jo = model.joint_offset(driver);
+    const T* r = x + space.redundant_offset(driver);
+    for (int k = 0; k < n - 2; ++k) q[jo + k] = r[k];
+    for (int i = 0; i < 3; ++i) q[jo + n - 2 + i] = x[i];
+    tool_frame_from_arm(model, driver, q, phi, tx, ty);
+  }
+  const T c_phi = cos(phi), s_phi = sin(phi);
+  if (driver == StanceSpace::kNoDriver) {
+    // Tool origin: p_WT = p_WC - R(phi) b_T.
+    tx = px - (c_phi * bx - s_phi * by);
+    ty = py - (s_phi * bx + c_phi * by);
+  } else {
+    px = tx + (c_phi * bx - s_phi * by);
+    py = ty + (s_phi * bx + c_phi * by);
+    // The driver's rows: the default layout's box of (p_WC, phi_tool), the angle's
+    // representative nearest the range's middle.
+    const Eigen::Vector3d& lo = space.frame_lower();
+    const Eigen::Vector3d& hi = space.frame_upper();
+    const T phi_in = nearest_to_range(phi, Interval{lo[2], hi[2]});
+    T* ga = g + kConstraintsPerArm * driver;
+    ga[0] = lo[0] - px;
+    ga[1] = px - hi[0];
+    ga[2] = lo[1] - py;
+    ga[3] = py - hi[1];
+    ga[4] = lo[2] - phi_in;
+    ga[5] = phi_in - hi[2];
+    ga[6] = ga[7] = T(-1.0);
+  }
 
   for (int a = 0; a < model.num_arms(); ++a) {
+    if (a == driver) continue;
     const ArmSpec& arm = pb.arms[a];
     const int n = model.num_links(a), jo = model.joint_offset(a);
     const T* r = x + space.redundant_offset(a) - shift;
@@ -189,8 +240,15 @@ double default_max_effective_mass(const Model& model) {
   return kDefaultEffectiveMassFactor * total;
 }
 
-StanceSpace::StanceSpace(const Model& model, std::optional<double> max_effective_mass)
-    : model_(&model), rates_(model.num_rate_limited() > 0) {
+StanceSpace::StanceSpace(const Model& model, std::optional<double> max_effective_mass,
+                         int driver_arm)
+    : model_(&model), driver_arm_(driver_arm), rates_(model.num_rate_limited() > 0) {
+  if (driver_arm != kNoDriver && (driver_arm < 0 || driver_arm >= model.num_arms())) {
+    detail::throw_argument("sawopt::StanceSpace",
+                           "driver_arm must be StanceSpace::kNoDriver or in [0, " +
+                               std::to_string(model.num_arms()) + "), got " +
+                               std::to_string(driver_arm));
+  }
   if (max_effective_mass) {
     effective_mass_bound_ = *max_effective_mass;
   } else if (!model.every_rate_limited()) {
@@ -257,13 +315,20 @@ StanceSpace::StanceSpace(const Model& model, std::optional<double> max_effective
   }
   lower_[3] = 0;
   upper_[3] = 1;
-  for (int a = 0; a < na; ++a) {
-    for (int k = 0; k < model.num_links(a) - 2; ++k) {
-      const Interval& li = pb.arms[a].joints[k].limits;
-      const double mid = 0.5 * (li.lo + li.hi);
-      lower_[redundant_offset_[a] + k] = std::max(li.lo, mid - kPi);
-      upper_[redundant_offset_[a] + k] = std::min(li.hi, mid + kPi);
-    }
+  // A joint angle's box: its limits, cut to 2 pi around their middle (angles repeat).
+  auto joint_box = [&](int a, int j, int i) {
+    const Interval& li = pb.arms[a].joints[j].limits;
+    const double mid = 0.5 * (li.lo + li.hi);
+    lower_[i] = std::max(li.lo, mid - kPi);
+    upper_[i] = std::min(li.hi, mid + kPi);
+  };
+  for (int a = 0; a < na; ++a)
+    for (int k = 0; k < model.num_links(a) - 2; ++k) joint_box(a, k, redundant_offset_[a] + k);
+  frame_lower_ = lower_.head<3>();
+  frame_upper_ = upper_.head<3>();
+  if (driver_arm_ != kNoDriver) {
+    const int n = model.num_links(driver_arm_);
+    for (int i = 0; i < 3; ++i) joint_box(driver_arm_, n - 2 + i, i);
   }
   if (!rates_) return;
   // The stroke's rates. omega: the tool turns at the sum of any arm's joint rates, so the
@@ -311,12 +376,21 @@ std::string StanceSpace::constraint_name(int i) const {
   const int a = i / kConstraintsPerArm, k = i % kConstraintsPerArm;
   const ArmSpec& arm = model_->problem().arms[a];
   const int n = static_cast<int>(arm.links.size());
+  if (a == driver_arm_) {
+    static const char* kFrame[] = {"contact x", "contact y", "tool angle"};
+    if (k >= 6) return arm.name + " (driver): unused row";
+    return arm.name + " (driver): " + kFrame[k / 2] + (k % 2 ? " <= its upper bound" : " >= its lower bound");
+  }
   if (k < 2) return arm.name + ": reach of its last two links";
   return arm.name + "/" + arm.joints[n - 2 + (k - 2) / 2].name + ": limits";
 }
 
 std::string StanceSpace::coordinate_name(int i) const {
   static const char* kFirst[] = {"contact x", "contact y", "tool angle", "blade"};
+  if (i < 3 && driver_arm_ != kNoDriver) {
+    const ArmSpec& arm = model_->problem().arms[driver_arm_];
+    return arm.name + "/" + arm.joints[arm.links.size() - 2 + i].name;
+  }
   if (i < 4) return kFirst[i];
   if (i >= stroke_offset()) {
     int k = i - stroke_offset();
@@ -374,6 +448,10 @@ void check_contact(const char* function, const Eigen::Vector2d& p_WC) {
 StanceEvaluator::StanceEvaluator(const StanceSpace& space, std::optional<Eigen::Vector2d> fixed)
     : space_(&space), fixed_contact_(fixed) {
   if (fixed) check_contact("sawopt::StanceEvaluator", *fixed);
+  if (fixed && space.driver_arm() != StanceSpace::kNoDriver) {
+    detail::throw_argument("sawopt::StanceEvaluator",
+                           "a space driven by an arm's joints has no fixed-contact layout");
+  }
   const int dim = dimension(), ng = space.num_constraints();
   impl_ = std::make_unique<Impl>(space.model(), dim, ng);
   value_.g.setZero(ng);
@@ -539,6 +617,46 @@ const StanceValue& StanceEvaluator::evaluate(const double* x, unsigned branch, b
     v.g[ng - 1] = !ok ? 1.0 : bound ? 1 - *bound * o.nAn.v : -1.0;
   }
   return v;
+}
+
+unsigned stance_coordinates(const StanceSpace& space, const Eigen::VectorXd& q, double s,
+                            Eigen::VectorXd& x) {
+  const Model& model = space.model();
+  detail::check_size("sawopt::stance_coordinates", "q", q.size(), model.num_joints(), "the model",
+                     "Model::num_joints()");
+  detail::check_finite("sawopt::stance_coordinates", "s", s);
+  x.setZero(space.dimension(true));
+  const Eigen::VectorXd& lo = space.lower();
+  const Eigen::VectorXd& hi = space.upper();
+  auto angle = [&](double value, int i) {
+    return nearest_to_range(value, Interval{lo[i], hi[i]});
+  };
+  const int driver = space.driver_arm();
+  if (driver == StanceSpace::kNoDriver) {
+    // The tool pose by arm 0's forward kinematics (any arm's would do for a closed posture).
+    double phi = 0, tx = 0, ty = 0;
+    tool_frame_from_arm(model, 0, q.data(), phi, tx, ty);
+    const BladeSpec& blade = model.problem().tool.blade;
+    const Eigen::Vector2d b = blade.p_T_from + s * (blade.p_T_to - blade.p_T_from);
+    const double c = std::cos(phi), sn = std::sin(phi);
+    x[0] = tx + c * b.x() - sn * b.y();
+    x[1] = ty + sn * b.x() + c * b.y();
+    x[2] = angle(phi, 2);
+  } else {
+    const int n = model.num_links(driver), jo = model.joint_offset(driver);
+    for (int i = 0; i < 3; ++i) x[i] = angle(q[jo + n - 2 + i], i);
+  }
+  x[3] = s;
+  unsigned branch = 0;
+  for (int a = 0; a < model.num_arms(); ++a) {
+    const int n = model.num_links(a), jo = model.joint_offset(a);
+    for (int k = 0; k < n - 2; ++k) {
+      const int i = space.redundant_offset(a) + k;
+      x[i] = angle(q[jo + k], i);
+    }
+    if (a != driver && std::sin(q[jo + n - 1]) < 0) branch |= 1u << a;
+  }
+  return branch;
 }
 
 }  // namespace sawopt
