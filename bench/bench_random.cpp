@@ -43,6 +43,7 @@
 // --factor F: the reference's budgets at F (>= 1, default 10) times solve()'s; --only I: only
 // problem I of the N (the same problem as in the full run); --first I: problems I to N-1.
 // --quick: 2 problems, 2 reference seeds and F = 3, a smoke run of under a minute.
+// --fronts: also prints solve()'s front and the reference's best K, a point per line.
 
 #include <algorithm>
 #include <atomic>
@@ -82,6 +83,9 @@
 #include "pagmo_stance.hpp"
 #endif
 
+
+// --fronts (main sets it before any problem runs).
+bool print_fronts = false;
 namespace {
 
 using bench::clock_type;
@@ -487,6 +491,10 @@ Result run_problem(int index, const BenchProblem& bp, std::uint64_t seed, int re
   std::printf("  reference point (F_imp, w_ii) = (%.6g, %.6g); HV solve %.6g, best %d %.6g, "
               "whole reference %.6g\n",
               ref_point.x(), ref_point.y(), hv_solve, kPoints, hv_best_k, hv_reference);
+  if (print_fronts) {
+    for (const auto& p : mine.front) std::printf("  front solve %.6g %.6g\n", p.x(), p.y());
+    for (const auto& p : best_k) std::printf("  front reference %.6g %.6g\n", p.x(), p.y());
+  }
   std::printf("  F_max solve %.6g, reference %.6g: shortfall %.3f %% (target <= %.1f %%); HV "
               "ratio %.3f %% (target >= %.1f %%): %s\n\n",
               r.F_solve, r.F_reference, 100 * r.shortfall, 100 * kShortfallTarget, 100 * r.ratio,
@@ -522,7 +530,7 @@ std::string markdown_table(const std::vector<Result>& results) {
 
 int usage() {
   std::fprintf(stderr, "usage: bench_random [--problems N] [--seed S] [--ref-seeds R] "
-                       "[--factor F] [--only I] [--first I] [--quick] [--markdown FILE]\n");
+                       "[--factor F] [--only I] [--first I] [--quick] [--fronts] [--markdown FILE]\n");
   return 2;
 }
 
@@ -555,6 +563,8 @@ int main(int argc, char** argv) {
       if (!problems_set) problems = 2;
       if (!seeds_set) reference_seeds = 2;
       if (!factor_set) factor = 3;
+    } else if (a == "--fronts") {
+      print_fronts = true;
     } else if (a == "--markdown" && i + 1 < argc) {
       markdown = argv[++i];
     } else {

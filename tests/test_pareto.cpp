@@ -13,6 +13,7 @@
 // Budgets are small (SolveOptions) so that the file runs in seconds.
 
 #include <algorithm>
+#include <iomanip>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -451,8 +452,14 @@ TEST_CASE("optimizer: refinement never worsens the anchors") {
   };
   for (size_t k = 1; k < sets.size(); ++k) {
     const ParetoSet &before = sets[k - 1], &after = sets[k];
-    INFO("refinement step " << k);
-    CHECK(after.points.back().F_imp >= before.points.back().F_imp);
+    INFO("refinement step " << k << ": best F_imp " << std::setprecision(17)
+                             << after.points.back().F_imp << " after, "
+                             << before.points.back().F_imp << " before");
+    // To the solvers' feasibility tolerance: this arm's best F_imp is the effective-mass
+    // bound's, F_imp = speed x bound on a plateau of stances, and the hops from the top
+    // (docs/model.md, "The front") end on the bound's row within that tolerance (measured:
+    // 2e-10 relative either way), with or without refinement.
+    CHECK(after.points.back().F_imp >= before.points.back().F_imp * (1 - 1e-9));
     // To the filter's rounding: the lexicographic anchor (best F_imp at the least w_ii, to
     // 1e-10) replaces a w_ii anchor it beats in F_imp by more than rounding.
     CHECK(after.points.front().w_ii <= before.points.front().w_ii + 1e-9);

@@ -6,6 +6,8 @@
 #include <exception>
 #include <functional>
 #include <limits>
+#include <numbers>
+#include <memory>
 #include <random>
 
 #include "optimize/front_levels.hpp"
@@ -202,7 +204,7 @@ constexpr double kTieBreak = 1e-3;
 
 // Subproblem levels: the anchors and lexicographic anchors are negative, eps levels >= 1.
 constexpr int kAnchorF = -1, kAnchorW = -2, kLexW = -3, kLexF = -4, kLexFBack = -5, kClimbF = -6,
-              kDescendW = -7, kMarchF = -8;
+              kDescendW = -7, kMarchF = -8, kHopF = -9;
 // The local stages' budgets of the steps that refine an anchor (Solver::climb_ends).
 constexpr int kClimbBudget = 5;
 
@@ -390,10 +392,11 @@ void refine_stage(StanceEvaluator& ev, const Task& t, double F_scale, double w_s
   r.w = v.w_ii;
 }
 
-// All branches of a set of subproblems: the global stage on every (subproblem, branch),
-// then the refinement of each subproblem's best branch. Returns one result per subproblem;
+// All branches of a set of subproblems: the global stage on every (subproblem, branch)
+// but those with a bit of skip_bits set, then the refinement of each subproblem's best branch. Returns one result per subproblem;
 // `chosen` is each subproblem with its best branch.
 std::vector<TaskResult> run_subproblems(const std::vector<Task>& subproblems, int branches,
+                                        unsigned skip_bits,
                                         std::vector<StanceEvaluator>& evaluators,
                                         const std::vector<Archive>& archives, double F_scale,
                                         double w_scale, const SolveOptions& opt,
@@ -430,6 +433,7 @@ std::vector<TaskResult> run_subproblems(const std::vector<Task>& subproblems, in
   auto global_of = [&](int i, int thread) {
     Task t = subproblems[i / branches];
     t.branch = static_cast<unsigned>(i % branches);
+    if (t.branch & skip_bits) return;  // a driven space's driver has no branch
     if (!(t.refine_every_start && t.local_only)) {
       global[i] = global_stage(evaluators[thread], t, archives[t.branch], F_scale, w_scale, opt, stop);
       return;
@@ -494,6 +498,7 @@ std::string origin_of(int level) {
     case kClimbF: return "anchor F_imp, climbed from the front's top";
     case kDescendW: return "anchor w_ii, descended from the front's bottom";
     case kMarchF: return "front's top, continued to more F_imp";
+    case kHopF: return "anchor F_imp, climbed from a perturbed front's top";
     default: return "eps " + std::to_string(level);
   }
 }
@@ -509,6 +514,11 @@ class Solver {
         // Every subproblem and archive is a step; the rounds may run more than this.
         progress_(opt.progress, branches_ + 5 + std::max(0, opt.points - 2)) {
     for (int i = 0; i < opt.threads; ++i) evaluators_.emplace_back(space_, std::nullopt);
+    for (int a = 0; a < model.num_arms(); ++a) {
+      Driven& d = driven_.emplace_back();
+      d.space = std::make_unique<StanceSpace>(model, opt.max_effective_mass, a);
+      for (int i = 0; i < opt.threads; ++i) d.evaluators.emplace_back(*d.space, std::nullopt);
+    }
     out_.seed = opt.seed;
     out_.threads = opt.threads;
     out_.branches = branches_;
@@ -594,13 +604,13 @@ class Solver {
   // go to the gaps of the front found so far by worth, each "maximise F_imp s.t. w_ii <=
   // eps" or "minimise w_ii s.t. F_imp >= eps", started from both ends of its gap; a gap
   // they show empty shrinks. Levels that bring nothing do not count against the points
-  // asked for: the rounds go on until the front has `target` points, or twice the levels
-  // have been spent. Evenly spaced levels alone waste most of their points on fronts like
+  // asked for: the rounds go on until the front has `target` points, or the levels reach
+  // `budget` (solve(): twice the levels asked for). Evenly spaced levels alone waste most of their points on fronts like
   // the paper's single arm's, nearly flat over half its w_ii range and nearly vertical over
   // a tenth of it.
-  void adaptive_rounds(int level, int levels, int target) {
+  // Returns the last level used; `budget` is the last level it may use.
+  int adaptive_rounds(int level, int budget, int target) {
     constexpr int kBatch = 6;
-    const int budget = 2 * levels;
     detail::ShrunkGaps shrunk;
     while (level < budget && !stop_.reached()) {
       const std::vector<Eigen::Vector2d> objectives = found_objectives();
@@ -638,6 +648,7 @@ class Solver {
       }
       detail::shrink_gaps(objectives, gaps, placed, answered, answers, shrunk);
     }
+    return level;
   }
 
   // 3c. The front continued past its top. The F_imp anchor's global stage can end far below
@@ -769,6 +780,61 @@ class Solver {
     }
   }
 
+  // 3d'. Hops from the top (monotonic basin hopping). The best F_imp is a vertex of many
+  // constraints, and so are its neighbours: local climbs from the front's top stop at the
+  // nearest one, which on a random 2 x 4-link rate-limited cell (seed 1) was 73.6 while
+  // 102.8 lies one hop away. So each round perturbs the top's posture coordinates (a normal
+  // step of kHopStep times each coordinate's box), fits the stroke to the new posture
+  // (fit_stroke) and climbs (local stages, kClimbBudget times their budgets), kHopsPerSpace
+  // hops in parallel in the default layout and as many in each space driven by one arm's
+  // joints (stance.hpp: regular where that arm folds or stretches, where the default
+  // coordinates are singular and the best F_imp of that cell lay). The top moves to the best
+  // answer; kHopRounds rounds, and more (up to kMaxHopRounds) while a round gains. On that
+  // cell, 12 hops from 73.6 with this step reached 102.8 in 4 (default layout) and 5
+  // (driven by the folding arm) cases; with twice the step, in 4 and 3. Returns whether the
+  // best F_imp rose.
+  bool hop_top() {
+    constexpr int kHopRounds = 2, kMaxHopRounds = 4, kHopsPerSpace = 2;
+    constexpr double kHopStep = 0.05;
+    std::mt19937_64 rng(opt_.seed * 1000003u + 977u);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    const double F_start = best_F_imp();
+    bool gained_any = false;
+    for (int round = 0; round < kMaxHopRounds && !stop_.reached(); ++round) {
+      const std::vector<Eigen::Vector2d> objectives = found_objectives();
+      const std::vector<int> front = non_dominated(objectives);
+      if (front.empty()) break;
+      const Found top = found_[front.back()];
+      bool gained = false;
+      for (int driver = StanceSpace::kNoDriver; driver < model_.num_arms(); ++driver) {
+        const bool driven = driver != StanceSpace::kNoDriver;
+        const StanceSpace& space = driven ? *driven_[driver].space : space_;
+        StanceEvaluator& ev = driven ? driven_[driver].evaluators[0] : evaluators_[0];
+        std::vector<Task> batch;
+        for (int k = 0; k < kHopsPerSpace; ++k) {
+          std::vector<double> x = top.r.x;
+          unsigned branch = top.t.branch;
+          if (driven) branch = restance(top.r.x, top.t.branch, driver, x);
+          for (int i = 0; i < space.stroke_offset(); ++i) {
+            const double lo = space.lower()[i], hi = space.upper()[i];
+            x[i] = std::clamp(x[i] + kHopStep * (hi - lo) * normal(rng), lo, hi);
+          }
+          ev.fit_stroke(x.data(), branch);
+          Task hop{Goal::max_F_imp, 0u, INFINITY, kHopF, {{std::move(x), branch}}};
+          hop.local_only = true;
+          hop.refine_every_start = true;
+          hop.local_budget = kClimbBudget;
+          batch.push_back(std::move(hop));
+        }
+        for (int i : run_batch(std::move(batch), driver))
+          gained |= i >= 0 && found_[i].r.F > top.r.F * (1 + 1e-6);
+      }
+      gained_any |= gained;
+      if (round + 1 >= kHopRounds && !gained) break;
+    }
+    return best_F_imp() > F_start * (1 + 1e-6) && gained_any;
+  }
+
   // 3e. The lexicographic anchor at the best F_imp, last, when the front below it is known.
   // Where the best F_imp is the effective-mass bound's, F_imp = bound on a whole plateau of
   // stances and "maximise F_imp" ends anywhere on it: on the single arm at w_ii = 0.72
@@ -812,9 +878,9 @@ class Solver {
     std::vector<ParetoPoint> candidates;
     std::vector<Eigen::Vector2d> objectives;
     for (const Found& f : found_) {
-      Eigen::VectorXd q;
-      double s = 0;
-      ev.posture(f.r.x.data(), f.t.branch, q, s);
+      Eigen::VectorXd q = f.q;
+      double s = f.s;
+      if (q.size() == 0) ev.posture(f.r.x.data(), f.t.branch, q, s);
       ParetoPoint p = point_at(model_, ws, q, s, f.t.branch);
       const Evaluation& e = ws.result;
       if (e.status != EvalStatus::ok || !violations(model_, e, p.q).empty()) continue;
@@ -834,11 +900,16 @@ class Solver {
 
   // Runs a batch of subproblems; their answers join found_. Returns, per task, its index
   // into found_, or -1 for nothing feasible.
-  std::vector<int> run_batch(std::vector<Task> batch) {
+  // With `driver` an arm, the batch's tasks and starts are in the space it drives; their
+  // answers join found_ in the default layout, with their postures.
+  std::vector<int> run_batch(std::vector<Task> batch, int driver = StanceSpace::kNoDriver) {
     std::vector<Task> chosen;
+    const bool driven = driver != StanceSpace::kNoDriver;
+    Driven* d = driven ? &driven_[driver] : nullptr;
     const std::vector<TaskResult> results =
-        run_subproblems(batch, branches_, evaluators_, archives_, F_scale_, w_scale_, opt_,
-                        stop_, chosen, progress_);
+        run_subproblems(batch, branches_, driven ? 1u << driver : 0u,
+                        driven ? d->evaluators : evaluators_, archives_,
+                        F_scale_, w_scale_, opt_, stop_, chosen, progress_);
     std::vector<int> index(chosen.size(), -1);
     for (size_t i = 0; i < chosen.size(); ++i) {
       const TaskResult& r = results[i];
@@ -848,12 +919,39 @@ class Solver {
       if (r.cut_short) out_.status = SolveStatus::cut_short;
       if (!r.found) continue;
       index[i] = static_cast<int>(found_.size());
-      found_.push_back({r, chosen[i]});
+      Found f{r, chosen[i], {}, 0.0};
+      if (driven) {
+        d->evaluators[0].posture(r.x.data(), chosen[i].branch, f.q, f.s);
+        Eigen::VectorXd x;
+        f.t.branch = stance_coordinates(space_, f.q, f.s, x);
+        copy_stroke(r.x, x);
+        f.r.x.assign(x.data(), x.data() + x.size());
+      }
+      found_.push_back(std::move(f));
     }
     return index;
   }
 
+  // Stance x of the default layout on `branch` in the space arm `driver` drives: into
+  // `out`; returns its branch there.
+  unsigned restance(const std::vector<double>& x, unsigned branch, int driver,
+                    std::vector<double>& out) {
+    Eigen::VectorXd q, xd;
+    double s = 0;
+    evaluators_[0].posture(x.data(), branch, q, s);
+    const unsigned b = stance_coordinates(*driven_[driver].space, q, s, xd);
+    copy_stroke(x, xd);
+    out.assign(xd.data(), xd.data() + xd.size());
+    return b;
+  }
+  // The stroke's rates of `from` into `to`: the layouts share them (stance.hpp).
+  void copy_stroke(const std::vector<double>& from, Eigen::VectorXd& to) const {
+    for (int i = space_.stroke_offset(); i < static_cast<int>(from.size()); ++i) to[i] = from[i];
+  }
+
   ParetoSet& result() { return out_; }
+  // The number of non-dominated answers so far.
+  int front_size() const { return static_cast<int>(non_dominated(found_objectives()).size()); }
   // The best F_imp found so far.
   double best_F_imp() const {
     double best = -INFINITY;
@@ -865,7 +963,16 @@ class Solver {
  private:
   struct Found {
     TaskResult r;
-    Task t;
+    Task t;  // in the default layout, whatever space the task ran in
+    // The answer's posture, when it came from a driven space: r.x is then its stance in
+    // the default layout, which near the driver's fold holds it only to the reach margin.
+    Eigen::VectorXd q;
+    double s = 0;
+  };
+  // A space driven by one arm's joints (stance.hpp) and its evaluators, one per thread.
+  struct Driven {
+    std::unique_ptr<StanceSpace> space;
+    std::vector<StanceEvaluator> evaluators;
   };
 
   std::vector<Eigen::Vector2d> found_objectives() const {
@@ -883,6 +990,7 @@ class Solver {
   detail::ProgressReporter progress_;
   std::vector<StanceEvaluator> evaluators_;
   std::vector<Archive> archives_;
+  std::vector<Driven> driven_;  // one per arm
   double F_scale_ = 0, w_scale_ = 0;
   std::vector<Found> found_;
   int F_anchor_ = -1, w_anchor_ = -1;  // into found_
@@ -927,9 +1035,19 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
   // hypervolume (about 0.2 % on the paper's single arm) for a little time.
   const int levels = opt.points - 2;
   const int even = solver.even_levels(levels);
-  solver.adaptive_rounds(even, levels, opt.points + opt.points / 4);
+  const int target = opt.points + opt.points / 4;
+  int level = solver.adaptive_rounds(even, 2 * levels, target);
   solver.march_top();
   solver.climb_ends();
+  if (solver.hop_top()) {
+    // A new top leaves a gap below it (and dominates part of the front): more levels, until
+    // the front has grown by half the levels asked for or as many again are spent, then the
+    // same continuation and climbs. (The rounds' own target, points + points / 4, is
+    // usually met already: on the 2 x 4-link cell the new top dominated three points.)
+    level = solver.adaptive_rounds(level, level + levels, solver.front_size() + levels / 2);
+    solver.march_top();
+    solver.climb_ends();
+  }
   const double F_before_lexicographic = solver.best_F_imp();
   solver.lexicographic_F_anchor();
   if (solver.best_F_imp() > F_before_lexicographic * (1 + 1e-6)) solver.climb_ends(false);
