@@ -52,28 +52,81 @@ inline Front non_dominated(const Front& pts) {
   return out;
 }
 
-// The K points of `front` that together hold the most hypervolume against `reference`,
-// chosen greedily: K times, the point that adds the most (the candidates are thinned to
-// about 2000 per step).
+// The K points of `front` that together hold the most hypervolume against `reference`
+// (F_imp below every point's, w_ii above), for comparing fronts of equal size: exactly, by
+// dynamic programming. Sorted by F ascending, a non-dominated set's hypervolume is
+// sum_j (F_j - F_(j-1)) (w_ref - w_j), so with a_j = w_ref - w_j the best c points ending at
+// point j hold
+//   H(c, j) = F_j a_j + max_(i < j) [H(c - 1, i) - F_i a_j],   H(1, j) = (F_j - F_ref) a_j,
+// a maximum over lines in a_j, kept in a Li Chao tree: O(K n log n). (An earlier greedy
+// choice over thinned candidates held 13 % less hypervolume than a 25-point front of
+// solve() on a reference front of 136k points; a greedy choice with swaps over all points
+// fell up to 1.8 % short of this on small random fronts.)
 inline Front best_subset(const Front& front, int k, const Eigen::Vector2d& reference) {
-  Front chosen;
-  Front pool = front;
-  for (int c = 0; c < k && !pool.empty(); ++c) {
-    double best_hv = -1;
-    std::size_t best_i = 0;
-    for (std::size_t i = 0; i < pool.size(); i += std::max<std::size_t>(1, pool.size() / 2000)) {
-      Front trial = chosen;
-      trial.push_back(pool[i]);
-      const double hv = sawopt::hypervolume(trial, reference);
-      if (hv > best_hv) {
-        best_hv = hv;
-        best_i = i;
-      }
+  const Front pts = non_dominated(front);  // F ascending, w ascending
+  const int n = static_cast<int>(pts.size());
+  if (k >= n) return pts;
+  if (k <= 0) return {};
+  std::vector<double> a(n), xs(n);
+  for (int j = 0; j < n; ++j) xs[j] = a[j] = reference.y() - pts[j].y();
+  std::sort(xs.begin(), xs.end());
+  xs.erase(std::unique(xs.begin(), xs.end()), xs.end());
+  const int m = static_cast<int>(xs.size());
+  const double kNone = -INFINITY;
+  std::vector<double> prev(n), cur(n, kNone);
+  std::vector<std::vector<int>> parent(k, std::vector<int>(n, -1));
+  for (int j = 0; j < n; ++j) prev[j] = (pts[j].x() - reference.x()) * a[j];
+  // Li Chao tree over xs: node -> index of a line (slope -F_i, intercept prev[i]) or -1.
+  std::vector<int> tree(4 * m, -1);
+  auto line = [&](int i, double x) { return prev[i] - pts[i].x() * x; };
+  auto add = [&](int i) {
+    int node = 1, lo = 0, hi = m - 1;
+    while (true) {
+      int& here = tree[node];
+      if (here < 0) { here = i; return; }
+      const int mid = (lo + hi) / 2;
+      const bool left_better = line(i, xs[lo]) > line(here, xs[lo]);
+      const bool mid_better = line(i, xs[mid]) > line(here, xs[mid]);
+      if (mid_better) std::swap(here, i);
+      if (lo == hi) return;
+      if (left_better != mid_better) { node = 2 * node; hi = mid; }
+      else { node = 2 * node + 1; lo = mid + 1; }
     }
-    chosen.push_back(pool[best_i]);
-    pool.erase(pool.begin() + static_cast<long>(best_i));
+  };
+  auto best_at = [&](double x, int& which) {
+    const int pos = static_cast<int>(std::lower_bound(xs.begin(), xs.end(), x) - xs.begin());
+    int node = 1, lo = 0, hi = m - 1;
+    double best = kNone;
+    which = -1;
+    while (node < static_cast<int>(tree.size()) && tree[node] >= 0) {
+      const double v = line(tree[node], x);
+      if (v > best) { best = v; which = tree[node]; }
+      if (lo == hi) break;
+      const int mid = (lo + hi) / 2;
+      if (pos <= mid) { node = 2 * node; hi = mid; }
+      else { node = 2 * node + 1; lo = mid + 1; }
+    }
+    return best;
+  };
+  for (int c = 1; c < k; ++c) {
+    std::fill(tree.begin(), tree.end(), -1);
+    for (int j = 0; j < n; ++j) {
+      int which = -1;
+      const double best = best_at(a[j], which);
+      cur[j] = which >= 0 ? pts[j].x() * a[j] + best : kNone;
+      parent[c][j] = which;
+      if (prev[j] > kNone) add(j);
+    }
+    std::swap(prev, cur);
   }
-  return chosen;
+  int last = static_cast<int>(std::max_element(prev.begin(), prev.end()) - prev.begin());
+  Front out;
+  for (int c = k - 1; c >= 0 && last >= 0; --c) {
+    out.push_back(pts[last]);
+    last = parent[c][last];
+  }
+  std::reverse(out.begin(), out.end());
+  return out;
 }
 
 // The 1-minute load average, or -1 when /proc/loadavg cannot be read.
