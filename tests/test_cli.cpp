@@ -665,7 +665,8 @@ TEST_CASE("cli: compare reports the knee, the curves' areas and their ratios, ch
   REQUIRE(p["b"]["reachable"] == true);
   for (const auto& [side, model] : {std::pair<const char*, const sawopt::Model*>{"a", &single},
                                     {"b", &dual}}) {
-    INFO(side);
+    const char* const side_name = side;  // clang 14 cannot capture a structured binding
+    INFO(side_name);
     const json& s = p[side];
     // The knee lies on the cell's front, between its two ends.
     CHECK(s["knee"]["F_imp"].get<double>() <= s["best_F_imp"]["F_imp"].get<double>() * (1 + 1e-12));

@@ -510,7 +510,8 @@ TEST_CASE("physics: closed form, one link carrying a point-mass tool") {
           std::tuple{"cut_tree", ct.A, ct.F_imp, ct.w_ii, ct.effective_mass, ct.S, ct.p_WC},
           std::tuple{"evaluate", Eigen::Matrix2d(r.A_W), r.F_imp, r.w_ii, r.effective_mass,
                      S_prod, Eigen::Vector2d(r.p_WC)}}) {
-      INFO(who);
+      const char* const route = who;  // clang 14 cannot capture a structured binding
+      INFO(route);
       CHECK(rel_diff(A_x, A) <= kRel);
       CHECK(near(F_x, F_imp));
       CHECK(near(w_x, w_ii));
@@ -595,7 +596,8 @@ TEST_CASE("physics: closed form, two links with the textbook inertia matrix") {
           std::tuple{"cut_tree", ct.A, ct.F_imp, ct.w_ii, ct.effective_mass, ct.S},
           std::tuple{"evaluate", Eigen::Matrix2d(r.A_W), r.F_imp, r.w_ii, r.effective_mass,
                      S_prod}}) {
-      INFO(who);
+      const char* const route = who;  // clang 14 cannot capture a structured binding
+      INFO(route);
       CHECK(rel_diff(A_x, A) <= kRel);
       CHECK(near(F_x, F_imp));
       CHECK(near(w_x, w_ii));

@@ -441,8 +441,9 @@ TEST_CASE("optimizer: refinement never worsens the anchors") {
     check_front(model, sets.back());
   }
   // With no iterations Ipopt only reports that it stopped at once.
-  for (const auto& [status, count] : sets[0].ipopt_outcomes) {
-    INFO(status << " x " << count);
+  for (const auto& outcome : sets[0].ipopt_outcomes) {
+    const std::string& status = outcome.first;
+    INFO(status << " x " << outcome.second);
     CHECK(status == "Maximum_Iterations_Exceeded");
   }
   auto anchor = [](const ParetoSet& s, const std::string& origin) -> const ParetoPoint* {

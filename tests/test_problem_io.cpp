@@ -838,7 +838,8 @@ TEST_CASE("problem: a problem in code and the same problem written to JSON get t
          p.name.clear();
        }},
   };
-  for (const auto& [what, mutate] : mutations) {
+  for (const auto& [what_ref, mutate] : mutations) {
+    const auto& what = what_ref;  // clang 14 cannot capture a structured binding
     CAPTURE(what);
     Problem p = parse_problem(base(), "");
     p.source.clear();

@@ -400,8 +400,8 @@ TEST_CASE("schema: draft 2020-12, with an $id, a title and a description on ever
       }
     }
     if (node.contains("$defs")) {
-      for (const auto& [key, sub] : node.at("$defs").items())
-        CHECK_MESSAGE(sub.contains("description"), (where + "/$defs/" + key));
+      for (const auto& item : node.at("$defs").items())
+        CHECK_MESSAGE(item.value().contains("description"), (where + "/$defs/" + item.key()));
     }
     for (const auto& [key, sub] : node.items()) walk(sub, where + "/" + key);
   };
@@ -680,7 +680,8 @@ TEST_CASE("schema: schema-v2.json accepts the version-2 documents that the loade
       {"both urdf and inline joints",
        set("/arms/0/urdf", json{{"file", "a.urdf"}, {"base_link", "a"}, {"tip_link", "b"}})},
   };
-  for (const auto& [what, change] : rejected) {
+  for (const auto& [what_ref, change] : rejected) {
+    const auto& what = what_ref;  // clang 14 cannot capture a structured binding
     CAPTURE(what);
     json doc = base_doc;
     change(doc);

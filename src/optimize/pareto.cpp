@@ -6,7 +6,6 @@
 #include <exception>
 #include <functional>
 #include <limits>
-#include <numbers>
 #include <memory>
 #include <random>
 
@@ -393,8 +392,9 @@ void refine_stage(StanceEvaluator& ev, const Task& t, double F_scale, double w_s
 }
 
 // All branches of a set of subproblems: the global stage on every (subproblem, branch)
-// but those with a bit of skip_bits set, then the refinement of each subproblem's best branch. Returns one result per subproblem;
-// `chosen` is each subproblem with its best branch.
+// but those with a bit of skip_bits set (a driven space's driver arm has no elbow branch),
+// then the refinement of each subproblem's best branch. Returns one result per
+// subproblem; `chosen` is each subproblem with its best branch.
 std::vector<TaskResult> run_subproblems(const std::vector<Task>& subproblems, int branches,
                                         unsigned skip_bits,
                                         std::vector<StanceEvaluator>& evaluators,
@@ -605,9 +605,9 @@ class Solver {
   // eps" or "minimise w_ii s.t. F_imp >= eps", started from both ends of its gap; a gap
   // they show empty shrinks. Levels that bring nothing do not count against the points
   // asked for: the rounds go on until the front has `target` points, or the levels reach
-  // `budget` (solve(): twice the levels asked for). Evenly spaced levels alone waste most of their points on fronts like
-  // the paper's single arm's, nearly flat over half its w_ii range and nearly vertical over
-  // a tenth of it.
+  // `budget` (solve(): twice the levels asked for). Evenly spaced levels alone waste most
+  // of their points on fronts like the paper's single arm's, nearly flat over half its
+  // w_ii range and nearly vertical over a tenth of it.
   // Returns the last level used; `budget` is the last level it may use.
   int adaptive_rounds(int level, int budget, int target) {
     constexpr int kBatch = 6;
@@ -1041,8 +1041,8 @@ ParetoSet solve(const Model& model, const SolveOptions& opt) {
   solver.climb_ends();
   if (solver.hop_top()) {
     // A new top leaves a gap below it (and dominates part of the front): more levels, until
-    // the front has grown by half the levels asked for or as many again are spent, then the
-    // same continuation and climbs. (The rounds' own target, points + points / 4, is
+    // the front has grown by (points - 2) / 2 points or as many levels again are spent,
+    // then the same continuation and climbs. (The rounds' own target, points + points / 4, is
     // usually met already: on the 2 x 4-link cell the new top dominated three points.)
     level = solver.adaptive_rounds(level, level + levels, solver.front_size() + levels / 2);
     solver.march_top();
