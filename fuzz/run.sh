@@ -8,10 +8,6 @@
 #   SAWOPT_FUZZ_BUILD_DIR  build directory (default: build-fuzz)
 #   SAWOPT_FUZZ_SECONDS    seconds per target (default: 20)
 #   SAWOPT_JOBS            parallel build jobs (default: 2)
-#   SAWOPT_FUZZ_WITH_TESTS=1  configure the tests and the examples too (scripts/test.sh's
-#                          stage 2 builds and runs the suite in this same build, so the
-#                          library is compiled once for both stages)
-#   SAWOPT_FUZZ_CONFIGURE_ONLY=1  configure the build directory, then stop
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -21,13 +17,10 @@ bash scripts/setup.sh --with-fuzz
 
 # -O1 -g1 (line tables) without NDEBUG: assertions stay on, since an assertion failing on a
 # user's file is a bug too. The CLI, the tests and the benchmarks are not needed here.
-with_tests=OFF
-if [ "${SAWOPT_FUZZ_WITH_TESTS:-0}" = 1 ]; then with_tests=ON; fi
 cmake -S . -B "$build_dir" -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCMAKE_CXX_FLAGS="-fno-sanitize-recover=undefined" \
   -DSAWOPT_FUZZ=ON -DSAWOPT_SANITIZE=address,undefined \
-  -DSAWOPT_BUILD_TESTS="$with_tests" -DSAWOPT_BUILD_BENCH=OFF -DSAWOPT_BUILD_EXAMPLES="$with_tests" >/dev/null
-if [ "${SAWOPT_FUZZ_CONFIGURE_ONLY:-0}" = 1 ]; then exit 0; fi
+  -DSAWOPT_BUILD_TESTS=OFF -DSAWOPT_BUILD_BENCH=OFF -DSAWOPT_BUILD_EXAMPLES=OFF >/dev/null
 cmake --build "$build_dir" -j"${SAWOPT_JOBS:-2}" --target sawopt_fuzz_targets
 
 work="$(mktemp -d "${TMPDIR:-/tmp}/sawopt-fuzz.XXXXXX")"

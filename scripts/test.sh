@@ -5,9 +5,8 @@
 #   3. the thread tests (`-tc='threads*'`, and the NLP solvers in two threads) under
 #      ThreadSanitizer, in a binary of just those (sawopt_thread_tests);
 #   4. a bounded libFuzzer run of the loaders and evaluate (fuzz/run.sh, clang).
-# Stage 1 builds in the build directory, stages 2 and 4 share one (-asan), stage 3 has its
-# own (-tsan); a second run only rebuilds what changed.
-#   SAWOPT_BUILD_DIR  build directory (default: build; the others get -asan and -tsan)
+# Each stage has its own build directory; a second run only rebuilds what changed.
+#   SAWOPT_BUILD_DIR  build directory (default: build; the others get -asan, -tsan, -fuzz)
 #   SAWOPT_JOBS       parallel build jobs (default: 2)
 #   SAWOPT_QUICK=1    stop after stage 1 (the whole suite in Release), for a quick check
 #   SAWOPT_FUZZ_SECONDS  seconds per fuzz target in stage 4 (default: 10)
@@ -45,12 +44,8 @@ sanitizer_build() {  # DIR SANITIZERS [extra cmake args...]
     -DSAWOPT_SANITIZE="$sanitizers" -DSAWOPT_BUILD_BENCH=OFF "$@" >/dev/null
 }
 
-# Stages 2 and 4 share one build (${build_dir}-asan): clang, ASan + UBSan, with the library
-# instrumented for libFuzzer as well (fuzz/run.sh configures it), so that the library is
-# compiled once for both; the suite links it without libFuzzer's main.
-stage "2/4 AddressSanitizer + UndefinedBehaviorSanitizer, clang (${build_dir}-asan)"
-SAWOPT_FUZZ_BUILD_DIR="${build_dir}-asan" SAWOPT_FUZZ_WITH_TESTS=1 SAWOPT_FUZZ_CONFIGURE_ONLY=1 \
-  bash fuzz/run.sh
+stage "2/4 AddressSanitizer + UndefinedBehaviorSanitizer (${build_dir}-asan)"
+sanitizer_build "${build_dir}-asan" address,undefined -DCMAKE_CXX_FLAGS="-fno-sanitize-recover=undefined"
 cmake --build "${build_dir}-asan" -j"$jobs"
 # The doctest binary in one process (CTest's one process per case would rebuild every
 # shared fixture, e.g. the fronts several cases check, under ASan, several times over),
@@ -83,8 +78,8 @@ cmake --build "${build_dir}-tsan" -j"$jobs" --target sawopt_thread_tests
 TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/sanitizers/tsan.supp" \
   "${build_dir}-tsan/tests/sawopt_thread_tests" -tc='threads*,nlp: solves in two threads*'
 
-stage "4/4 fuzzing (${build_dir}-asan, stage 2's build)"
-SAWOPT_FUZZ_BUILD_DIR="${build_dir}-asan" SAWOPT_FUZZ_WITH_TESTS=1 SAWOPT_JOBS="$jobs" \
-  SAWOPT_FUZZ_SECONDS="${SAWOPT_FUZZ_SECONDS:-10}" bash fuzz/run.sh
+stage "4/4 fuzzing (${build_dir}-fuzz)"
+SAWOPT_FUZZ_BUILD_DIR="${build_dir}-fuzz" SAWOPT_JOBS="$jobs" SAWOPT_FUZZ_SECONDS="${SAWOPT_FUZZ_SECONDS:-10}" \
+  bash fuzz/run.sh
 
 stage "all stages passed"
