@@ -177,12 +177,24 @@ class Run {
   std::exception_ptr error_;
 };
 
+// NLopt's algorithm named `name` (its short names, as nlopt_algorithm_to_string gives
+// them), or -1. Not nlopt_algorithm_from_string: it returns -1 as an nlopt_algorithm, a
+// value outside the enumeration's range, and reading it as one is undefined behaviour
+// (clang's UBSan stops there).
+int algorithm_named(const std::string& name) {
+  for (int i = 0; i < NLOPT_NUM_ALGORITHMS; ++i) {
+    const char* known = nlopt_algorithm_to_string(static_cast<nlopt_algorithm>(i));
+    if (known && name == known) return i;
+  }
+  return -1;
+}
+
 }  // namespace
 
 NlpResult nlopt_global(NlpProblem& problem, const GlobalOptions& options) {
   Run run(problem, options);
   const int n = run.n(), m = run.m();
-  const nlopt_algorithm algorithm = nlopt_algorithm_from_string(options.algorithm.c_str());
+  const int algorithm = algorithm_named(options.algorithm);
   if (algorithm < 0)
     throw std::invalid_argument("nlopt_global: unknown NLopt algorithm \"" + options.algorithm +
                                 "\"");
