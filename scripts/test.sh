@@ -14,7 +14,8 @@
 # about 12 of its 14 minutes compiling (the ASan + UBSan build of the library, the CLI and
 # the test suite took 25 CPU-minutes) and about 2 running the suite; stage 4 spends most of
 # its time building, and 10 s per target fuzzing (fuzz/run.sh's default is 20: here the
-# time goes to the whole script, which took 1549 s on a fresh Debian 12 with 2 cores, and
+# time goes to the whole script, which took 1974 s on a fresh Debian 12 with 2 cores at
+# c1a5c0b: stage 1 563 s, stage 2 1003 s, stage 3 139 s, stage 4 235 s), and
 # the inputs fuzzing has found are replayed by the suite in every stage,
 # tests/fuzz-regressions/).
 set -euo pipefail
