@@ -799,7 +799,6 @@ class Solver {
     std::mt19937_64 rng(opt_.seed * 1000003u + 977u);
     std::normal_distribution<double> normal(0.0, 1.0);
     const double F_start = best_F_imp();
-    bool gained_any = false;
     for (int round = 0; round < kMaxHopRounds && !stop_.reached(); ++round) {
       const std::vector<Eigen::Vector2d> objectives = found_objectives();
       const std::vector<int> front = non_dominated(objectives);
@@ -829,10 +828,9 @@ class Solver {
         for (int i : run_batch(std::move(batch), driver))
           gained |= i >= 0 && found_[i].r.F > top.r.F * (1 + 1e-6);
       }
-      gained_any |= gained;
       if (round + 1 >= kHopRounds && !gained) break;
     }
-    return best_F_imp() > F_start * (1 + 1e-6) && gained_any;
+    return best_F_imp() > F_start * (1 + 1e-6);
   }
 
   // 3e. The lexicographic anchor at the best F_imp, last, when the front below it is known.
